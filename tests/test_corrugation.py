@@ -20,6 +20,7 @@ from railcyc.corrugation import (
     run_corrugation,
 )
 from railcyc.errors import CaseError
+from railcyc.excitation import RailProfile
 from railcyc.model import ModalResolutionWarning
 from railcyc.simulate import Simulation
 
@@ -159,13 +160,13 @@ def test_wear_over_one_lap_covers_the_ring_once():
     case = small_case(vehicle={"traction_creepage": 2e-3})
     sim = Simulation(case)
     steps = lap_steps(sim.model.length_m, case["run"]["speed_m_per_s"], sim.time_step_s)
-    state, done = sim.core.state, sim.core.steps_done
+    start = sim.checkpoint()
     totals = []
     for cells in (1800, 3600):
-        from railcyc.corrugation import _kernel_on
-
-        profiles = np.zeros((2, cells))
-        sim.core = _kernel_on(sim, profiles, state, done)
+        # both grids from the same state, on a smooth rail sampled on the grid
+        sim = Simulation(case, checkpoint=start)
+        smooth = RailProfile(samples_m=np.zeros(cells), period_m=sim.model.length_m)
+        sim.set_rail_profiles([smooth, smooth])
         work, records = accumulate_lap(sim.core, steps, cells)
         totals.append(work.sum(axis=1) * sim.model.length_m / cells)
         assert records.shape[1] == 2

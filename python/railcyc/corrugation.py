@@ -25,16 +25,16 @@ import numpy as np
 from .case import check_corrugation_table, check_speed_list, resolve_case
 from .errors import CaseError
 from .excitation import (
-    _BAND_CENTRES_M,
+    BAND_CENTRES_M,
     ISO3095_LIMIT,
     RailProfile,
-    _band_harmonics,
+    band_harmonics,
     third_octave_levels,
 )
 from .lock import RunFolderLock
 from .modal import W_Z, pinned_pinned_hz
 from .model import ModalResolutionWarning
-from .simulate import Simulation, _kernel
+from .simulate import Simulation
 
 __all__ = [
     "CorrugationSettings",
@@ -138,14 +138,14 @@ def bands(settings: CorrugationSettings, length_m: float) -> list:
     shortest first."""
     out = []
     tolerance = 1e-9
-    for b, ((nominal, _), centre) in enumerate(zip(ISO3095_LIMIT, _BAND_CENTRES_M)):
+    for b, ((nominal, _), centre) in enumerate(zip(ISO3095_LIMIT, BAND_CENTRES_M)):
         if not (
             settings.min_wavelength_m * (1 - tolerance)
             <= nominal
             <= settings.max_wavelength_m * (1 + tolerance)
         ):
             continue
-        first, last = _band_harmonics(length_m, centre)
+        first, last = band_harmonics(length_m, centre)
         if first <= last:
             out.append((b, nominal))
     return sorted(out, key=lambda band: band[1])
@@ -210,20 +210,14 @@ def wear_depth_m(work_j_per_m2: np.ndarray, settings: CorrugationSettings, lengt
     return np.fft.irfft(spectrum, n=depth.shape[1], axis=1)
 
 
-def _kernel_on(sim: Simulation, profiles_m: np.ndarray, state, steps_done: int):
-    """The kernel of ``sim`` on the rail profiles ``profiles_m`` (rails, cells), from ``state``
-    after ``steps_done`` steps."""
-    model = sim.model
-    model.rail_profiles = [
-        RailProfile(samples_m=np.ascontiguousarray(p, dtype=float), period_m=model.length_m)
-        for p in profiles_m
-    ]
-    return _kernel(
-        model,
-        state=np.asarray(state, dtype=float),
-        time_step_s=sim.time_step_s,
-        static_force=sim.static_force,
-        steps_done=int(steps_done),
+def _set_profiles(sim: Simulation, profiles_m: np.ndarray) -> None:
+    """Continue ``sim`` from its state on the rail profiles ``profiles_m`` (rails, cells)."""
+    period = sim.model.length_m
+    sim.set_rail_profiles(
+        [
+            RailProfile(samples_m=np.ascontiguousarray(p, dtype=float), period_m=period)
+            for p in profiles_m
+        ]
     )
 
 
@@ -343,7 +337,7 @@ def _run_speed(folder: Path, j: int, case: dict, settings, bar) -> list:
         cells = settings.cells(length)
         x = np.arange(cells) * length / cells
         profiles = np.array([p.at(x) for p in sim.model.rail_profiles])
-        sim.core = _kernel_on(sim, profiles, sim.core.state, sim.core.steps_done)
+        _set_profiles(sim, profiles)
         steps = lap_steps(length, speed, sim.time_step_s) * settings.settle_laps
         done_steps = 0
         while done_steps < steps:
@@ -357,13 +351,13 @@ def _run_speed(folder: Path, j: int, case: dict, settings, bar) -> list:
     length = sim.model.length_m
     cells = profiles.shape[1]
     steps = lap_steps(length, speed, sim.time_step_s)
-    sim.core = _kernel_on(sim, profiles, sim.core.state, sim.core.steps_done)
+    _set_profiles(sim, profiles)
     for k in range(start, settings.iterations + 1):
         work, records = accumulate_lap(sim.core, steps, cells)
         depth = wear_depth_m(work, settings, length)
         profiles = profiles - depth
         _write_iteration(folder, j, k, sim, profiles, (work, records))
-        sim.core = _kernel_on(sim, profiles, sim.core.state, sim.core.steps_done)
+        _set_profiles(sim, profiles)
         if bar is not None:
             bar.update(1)
     return [

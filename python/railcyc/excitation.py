@@ -103,12 +103,14 @@ import numpy as np
 from .errors import CaseError, check_choice, check_count, check_finite_number
 
 __all__ = [
+    "BAND_CENTRES_M",
     "Component",
     "ExcitationWarning",
     "ISO3095_LIMIT",
     "ProfileFitWarning",
     "RailProfile",
     "WheelProfile",
+    "band_harmonics",
     "iso3095_level_db",
     "profiles_from_case",
     "profiles_for_vehicle",
@@ -180,7 +182,7 @@ ISO3095_LIMIT: tuple[tuple[float, float], ...] = tuple(
 # names: 10^(k/10) mm for k = 33 (1995 mm, "2000") down to -1 (0.794 mm, "0.8").  The band edges
 # 10^(+-1/20) lambda_c (factor 1.1220, vs 2^(1/6) = 1.1225 of the base-2 series) make adjacent
 # bands meet exactly, so every ring harmonic belongs to one band at most.
-_BAND_CENTRES_M = tuple(10.0 ** ((33 - i) / 10.0) * 1e-3 for i in range(len(ISO3095_LIMIT)))
+BAND_CENTRES_M = tuple(10.0 ** ((33 - i) / 10.0) * 1e-3 for i in range(len(ISO3095_LIMIT)))
 _BAND_HALF_WIDTH = 10.0 ** (1.0 / 20.0)
 
 _RAIL_KEYS = {
@@ -486,7 +488,7 @@ def iso3095_level_db(wavelength_m: float) -> float:
     """The ISO 3095:2013 limit level (dB re 1 um) of the one-third-octave band holding a
     wavelength; a sine of that level has the amplitude ``sqrt(2) 10^(level / 20)`` um."""
     wavelength = check_finite_number("wavelength_m", wavelength_m, low=0.0, low_inclusive=False)
-    for centre, (_, level) in zip(_BAND_CENTRES_M, ISO3095_LIMIT):
+    for centre, (_, level) in zip(BAND_CENTRES_M, ISO3095_LIMIT):
         if centre / _BAND_HALF_WIDTH < wavelength <= centre * _BAND_HALF_WIDTH:
             return level
     raise CaseError(
@@ -530,8 +532,8 @@ def third_octave_levels(samples_m, length_m: float) -> tuple[np.ndarray, np.ndar
     cumulative = np.concatenate(([0.0], np.cumsum(power)))
     highest = n // 2
     levels = np.full(len(ISO3095_LIMIT), np.nan)
-    for b, centre in enumerate(_BAND_CENTRES_M):
-        first, last = _band_harmonics(length, centre)
+    for b, centre in enumerate(BAND_CENTRES_M):
+        first, last = band_harmonics(length, centre)
         if first > last or last > highest:
             continue
         band_power = cumulative[last + 1] - cumulative[first]
@@ -658,8 +660,10 @@ def _rail_harmonic(name: str, entry: dict, length: float, speed: Optional[float]
     return part
 
 
-def _band_harmonics(length: float, centre: float) -> tuple[int, int]:
-    """Ring harmonics m with wavenumber 2 pi m / L in [k_c / g, k_c g), g = 10^(1/20)."""
+def band_harmonics(length: float, centre: float) -> tuple[int, int]:
+    """Ring harmonics m with wavenumber 2 pi m / L in [k_c / g, k_c g), g = 10^(1/20): the
+    ring length (m) and a one-third-octave band's centre wavelength (m) give its first and last
+    harmonic."""
     low = length / (centre * _BAND_HALF_WIDTH)
     high = length * _BAND_HALF_WIDTH / centre
     return math.ceil(low), math.ceil(high) - 1
@@ -688,12 +692,12 @@ def _rail_iso3095(name: str, entry: dict, length: float) -> _Part:
 
     tolerance = 1e-9
     bands, left_out = [], []
-    for b, ((nominal, level), centre) in enumerate(zip(ISO3095_LIMIT, _BAND_CENTRES_M)):
+    for b, ((nominal, level), centre) in enumerate(zip(ISO3095_LIMIT, BAND_CENTRES_M)):
         if shortest is not None and nominal < shortest * (1 - tolerance):
             continue
         if longest is not None and nominal > longest * (1 + tolerance):
             continue
-        first, last = _band_harmonics(length, centre)
+        first, last = band_harmonics(length, centre)
         if nominal > length or first > last:
             left_out.append(nominal)
             continue

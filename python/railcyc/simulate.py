@@ -361,6 +361,24 @@ class Simulation:
                     time_step_s=self.time_step_s,
                 )
 
+    def set_rail_profiles(self, profiles: list) -> None:
+        """Continue from the current state on new rail profiles (one ``RailProfile`` per rail):
+        the state, the time step, the static force and the step count carry over, so the run
+        goes on as if the rail had been reprofiled between two steps (a wear loop's next lap)."""
+        if len(profiles) != self.model.rails:
+            raise CaseError(
+                f"profiles: {len(profiles)} rail profile(s) given, expected one per rail "
+                f"({self.model.rails})"
+            )
+        self.model.rail_profiles = list(profiles)
+        self.core = _kernel(
+            self.model,
+            state=self.core.state,
+            time_step_s=self.time_step_s,
+            static_force=self.static_force,
+            steps_done=int(self.core.steps_done),
+        )
+
     def n_dof_from_model(self) -> int:
         m = self.model
         return m.rails * m.n_rail_modes + sum(s.n_q for s in m.sleepers) + m.vehicle.n
