@@ -1,6 +1,6 @@
 """The sleeper-passing force on a smooth track against the static stiffness variation, for the
-``paper`` and the ``standard`` presets (docs/validation.md, "The sleeper-passing force on a
-smooth track").
+``paper`` and the ``standard`` presets
+(docs/validation.md, "The sleeper-passing force on a smooth track").
 
     python docs/sleeper_passing.py    # about 2 minutes on 2 cores
 
