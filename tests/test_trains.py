@@ -296,6 +296,14 @@ def test_vehicle_outputs_are_the_coordinates_and_their_accelerations():
     for name in plain:  # recording the vehicle leaves the run as it was
         assert np.array_equal(plain[name], out[name]), name
     assert {"car_body_pitch_rad", "car_body_pitch_acceleration_rad_per_s2"} <= out.keys()
+    # the first record is the start: its values are the state and the right-hand side there
+    start = Simulation(car_case(output={"vehicle": names}))
+    y0 = start.core.state
+    f0 = start.core.rhs(start.core.time_s, y0)
+    n_dof = y0.size // 2
+    first = n_dof - start.model.vehicle.n + start.model.vehicle.coordinates.index("car_body_pitch")
+    assert out["car_body_pitch_rad"][0] == y0[first]
+    assert out["car_body_pitch_acceleration_rad_per_s2"][0] == f0[n_dof + first]
     dt = sim.time_step_s * sim.record_every
     for name, unit in (("car_body_bounce", "m"), ("wheelset_1_bounce", "m")):
         x, acc = out[f"{name}_{unit}"], out[f"{name}_acceleration_{unit}_per_s2"]

@@ -17,7 +17,7 @@ from .modal import W_Z, ModalBasis, rail_modal_basis
 from .rail import RailSection
 from .sleeper import apply_ballast_gaps, flexible_sleeper, rigid_sleeper
 from .substructure import ModalSubstructure
-from .vehicle import VehicleModel, build_vehicle, car_wheel_span_m
+from .vehicle import VehicleModel, build_vehicle, car_wheel_span_m, coordinate_unit
 
 __all__ = ["Model", "build_model", "build_sleeper", "ModalResolutionWarning"]
 
@@ -312,6 +312,16 @@ def probes(model: "Model") -> tuple[list, dict]:
             for seat in range(model.sleepers[j].n_seats):
                 probe_list.append({"kind": "pad_force", "seat": int(first_seat[j] + seat)})
         layout["pad_force_n"] = (start, len(pads) * model.rails, (len(pads), model.rails))
+    # output.vehicle: each coordinate and its acceleration, one channel each
+    coordinates = model.vehicle.coordinates
+    for i in vehicle_outputs(case, model.vehicle):
+        name, unit = coordinates[i], coordinate_unit(coordinates[i])
+        for kind, channel in (
+            ("vehicle_displacement", f"{name}_{unit}"),
+            ("vehicle_acceleration", f"{name}_acceleration_{unit}_per_s2"),
+        ):
+            layout[channel] = (len(probe_list), 1, ())
+            probe_list.append({"kind": kind, "coordinate": int(i)})
     return probe_list, layout
 
 

@@ -18,8 +18,7 @@ import threadpoolctl
 from . import _core
 from .case import check_plausible, check_resources
 from .errors import CaseError, DivergenceError, check_count, check_finite_number
-from .model import Model, build_model, probes, vehicle_outputs
-from .vehicle import coordinate_unit
+from .model import Model, build_model, probes
 
 __all__ = ["Simulation", "static_equilibrium", "rk4_stability_bound", "StabilityReport"]
 
@@ -306,7 +305,6 @@ class Simulation:
         self.record_every = int(run["record_every"])
         self.chunk_steps = int(chunk_steps)
         self.probe_layout = probes(self.model)[1]
-        self.vehicle_outputs = vehicle_outputs(case, self.model.vehicle)
         if checkpoint is not None:  # resume exactly where a run stopped
             checkpoint = _checked_checkpoint(self.model, checkpoint, self.n_dof_from_model())
             self.static_force = np.asarray(checkpoint["static_force"], dtype=float)
@@ -410,52 +408,15 @@ class Simulation:
 
     def run_steps(self, steps: int) -> dict:
         """Advance ``steps`` steps: the records of this chunk as named channels."""
-        if self.vehicle_outputs:
-            t, w, p, vehicle = self._run_with_vehicle(int(steps))
-        else:
-            t, w, p = self.core.run(int(steps))
-            vehicle = {}
+        t, w, p = self.core.run(int(steps))
         out = {"time_s": t}
         for i, name in enumerate(WHEEL_CHANNELS):
             out[name] = w[:, :, i]
         for name, (start, count, shape) in self.probe_layout.items():
             block = p[:, start : start + count]
-            out[name] = block.reshape((block.shape[0],) + shape) if shape else block
-        out.update(vehicle)
+            # shape None: a (records, count) block; a tuple: each record reshaped to it
+            out[name] = block if shape is None else block.reshape((block.shape[0],) + shape)
         return out
-
-    def _run_with_vehicle(self, steps: int):
-        """Run record by record, reading the vehicle coordinates of ``output.vehicle`` and their
-        accelerations from the state at each record (the right-hand side there is the one the
-        step's first stage evaluates, so the run itself is unchanged)."""
-        every = self.record_every
-        n_dof = self.n_dof_from_model()
-        first = n_dof - self.model.vehicle.n
-        picks = np.asarray(self.vehicle_outputs, dtype=np.int64) + first
-        parts, values, rates = [], [], []
-        done = 0
-        while done < steps:
-            k = self.core.steps_done
-            if k % every == 0:
-                y = self.core.state
-                values.append(y[picks])
-                rates.append(self.core.rhs(self.core.time_s, y)[n_dof + picks])
-            n = min(steps - done, every - k % every)
-            parts.append(self.core.run(n))
-            done += n
-        if not parts:
-            parts.append(self.core.run(0))
-        t, w, p = (np.concatenate([part[i] for part in parts]) for i in range(3))
-        shape = (0, picks.size)
-        values = np.array(values).reshape(shape if not values else (len(values), -1))
-        rates = np.array(rates).reshape(shape if not rates else (len(rates), -1))
-        out = {}
-        coordinates = self.model.vehicle.coordinates
-        for j, i in enumerate(self.vehicle_outputs):
-            name, unit = coordinates[i], coordinate_unit(coordinates[i])
-            out[f"{name}_{unit}"] = values[:, j]
-            out[f"{name}_acceleration_{unit}_per_s2"] = rates[:, j]
-        return t, w, p, out
 
     def checkpoint(self) -> dict:
         """Everything needed to continue this run exactly (see ``Simulation(checkpoint=)``)."""

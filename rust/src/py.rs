@@ -490,6 +490,8 @@ struct ProbeSpec<'py> {
     bed_rate: Option<PyReadonlyArray1<'py, f64>>,
     #[pyo3(default)]
     seat: Option<usize>,
+    #[pyo3(default)]
+    coordinate: Option<usize>,
 }
 
 impl ProbeSpec<'_> {
@@ -548,11 +550,20 @@ impl ProbeSpec<'_> {
                 }
                 Probe::Pad { seat }
             }
+            kind @ ("vehicle_displacement" | "vehicle_acceleration") => {
+                // the coordinate's range is checked against the vehicle by System::with_probes
+                let coordinate = self.coordinate.ok_or_else(|| missing("coordinate"))?;
+                Probe::Vehicle {
+                    coordinate,
+                    acceleration: kind == "vehicle_acceleration",
+                }
+            }
             other => {
                 return Err(KernelError::invalid(
                     &name("kind"),
                     other,
-                    "'sleeper_moment', 'ballast_force' or 'pad_force'",
+                    "'sleeper_moment', 'ballast_force', 'pad_force', 'vehicle_displacement' or \
+                     'vehicle_acceleration'",
                 )
                 .into())
             }

@@ -53,6 +53,11 @@ impl Rk4 {
         system.rhs(t, y, &mut self.stages[0]);
     }
 
+    /// f(t, y) of the last `first_stage`.
+    pub fn first_derivative(&self) -> &[f64] {
+        &self.stages[0]
+    }
+
     /// Stages 2 to 4 and the update, after `first_stage` at the same (t, y).
     ///
     /// The arithmetic is that of the tableau entry by entry (work = y + (h a_sj) k_j, summed in

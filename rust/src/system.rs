@@ -87,6 +87,12 @@ pub enum Probe {
     },
     /// Vertical force in the pad of a seat (global seat index), compressive positive (N).
     Pad { seat: usize },
+    /// A vehicle coordinate (m or rad), or its acceleration (m/s^2 or rad/s^2) read from the
+    /// right-hand side the record's step evaluates anyway.
+    Vehicle {
+        coordinate: usize,
+        acceleration: bool,
+    },
 }
 
 pub struct System {
@@ -672,11 +678,16 @@ impl System {
                         return Err(bad("seat", *seat, self.n_seats()));
                     }
                 }
+                Probe::Vehicle { coordinate, .. } => {
+                    if *coordinate >= self.vehicle.n() {
+                        return Err(bad("vehicle coordinate", *coordinate, self.vehicle.n()));
+                    }
+                }
             }
             let values = match p {
                 Probe::Moment { shape, .. } => shape.iter().chain(&[]),
                 Probe::Ballast { bed, bed_rate, .. } => bed.iter().chain(bed_rate),
-                Probe::Pad { .. } => [].iter().chain(&[]),
+                Probe::Pad { .. } | Probe::Vehicle { .. } => [].iter().chain(&[]),
             };
             if let Some(x) = values.copied().find(|x| !x.is_finite()) {
                 return Err(KernelError::invalid(
@@ -689,8 +700,8 @@ impl System {
         Ok(())
     }
 
-    /// Values of every probe at state y.
-    pub fn probe_values(&self, y: &[f64], out: &mut Vec<f64>) {
+    /// Values of every probe at state y, with dy = f(t, y) (for the accelerations).
+    pub fn probe_values(&self, y: &[f64], dy: &[f64], out: &mut Vec<f64>) {
         let n = self.n_dof;
         let dot = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, z)| x * z).sum() };
         for p in &self.probes {
@@ -709,6 +720,17 @@ impl System {
                     ground + dot(bed, q) + dot(bed_rate, v)
                 }
                 Probe::Pad { seat } => -self.pad_force(*seat, y)[2],
+                Probe::Vehicle {
+                    coordinate,
+                    acceleration,
+                } => {
+                    let i = self.vehicle_offset + coordinate;
+                    if *acceleration {
+                        dy[n + i]
+                    } else {
+                        y[i]
+                    }
+                }
             };
             out.push(value);
         }

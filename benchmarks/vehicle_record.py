@@ -1,0 +1,40 @@
+"""The cost of ``output.vehicle``: B1 with and without a vehicle channel, alternating in one
+process, best of 5 x 20,000 steps of stepping-thread CPU (benchmarks/NOTES.md).
+
+    python benchmarks/vehicle_record.py
+    PYTHONPATH=benchmarks/.build/<commit>/ python benchmarks/vehicle_record.py   # another build
+"""
+
+from __future__ import annotations
+
+import time
+
+from railcyc.case import resolve_case
+from railcyc.simulate import Simulation
+
+STEPS, ROUNDS = 20000, 5
+
+
+def main() -> None:
+    sims = {
+        label: Simulation(
+            resolve_case({"preset": "paper", "track": {"rails": 1}, "output": output}),
+            check_stability=False,
+        )
+        for label, output in (("plain", {}), ("vehicle", {"vehicle": ["wheel_0_z"]}))
+    }
+    best = dict.fromkeys(sims, float("inf"))
+    for _ in range(ROUNDS):
+        for label, sim in sims.items():
+            cpu = time.thread_time()
+            sim.run_steps(STEPS)
+            best[label] = min(best[label], (time.thread_time() - cpu) / STEPS)
+    us = {label: round(t * 1e6, 2) for label, t in best.items()}
+    print(
+        f"us per step (CPU): {us}; with output.vehicle / without: "
+        f"{best['vehicle'] / best['plain']:.3f}"
+    )
+
+
+if __name__ == "__main__":
+    main()
