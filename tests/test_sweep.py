@@ -19,6 +19,16 @@ def write_sweep(tmp_path, grid: str, extra: str = "duration_s = 0.03\n"):
     return path
 
 
+def write_sweep_text(grid: str):
+    """A sweep file without a base (the default preset), for checks that run nothing."""
+    import tempfile
+    from pathlib import Path
+
+    path = Path(tempfile.mkdtemp()) / "sweep.toml"
+    path.write_text("[grid]\n" + grid)
+    return path
+
+
 def read_results(out):
     with open(out / "results.csv") as f:
         return list(csv.DictReader(f))
@@ -72,3 +82,50 @@ def test_sweep_command(tmp_path, capsys):
     sweep = write_sweep(tmp_path, '"ballast.gap" = [[], [{sleeper = 4, gap_m = 1.0e-3}]]\n')
     assert main(["sweep", str(sweep), "--out", str(tmp_path / "cli"), "--workers", "1"]) == 0
     assert "2 cases, 0 failed" in capsys.readouterr().out
+
+
+def test_grouped_keys_vary_together():
+    # 2 speeds x 2 (rails, vehicle, contact) triples = 4 points, not 2 x 2 x 2 x 2 = 16
+    sweep = load_sweep(
+        write_sweep_text(
+            '"run.speed_m_per_s" = [20.0, 40.0]\n'
+            '"track.rails, vehicle.model, contact.tangential" = '
+            '[[1, "wheel", "none"], [2, "wheelset", "fastsim"]]\n'
+        )
+    )
+    pairs = [
+        (
+            c["case"]["run"]["speed_m_per_s"],
+            c["case"]["track"]["rails"],
+            c["case"]["vehicle"]["model"],
+        )
+        for c in sweep["cases"]
+    ]
+    assert pairs == [
+        (20.0, 1, "wheel"),
+        (20.0, 2, "wheelset"),
+        (40.0, 1, "wheel"),
+        (40.0, 2, "wheelset"),
+    ]
+    assert sweep["names"] == [
+        "run.speed_m_per_s",
+        "track.rails",
+        "vehicle.model",
+        "contact.tangential",
+    ]
+
+
+@pytest.mark.parametrize(
+    "grid, match",
+    [
+        (
+            '"track.rails, vehicle.model" = [[1, "wheel"], [2]]\n',
+            r"\[1\] = \[2\]: expected a list of 2",
+        ),
+        ('"track.rails, vehicle" = [[1, "wheel"]]\n', "grid key 'track.rails, vehicle'"),
+        ('"track.rails" = [1]\n"track.rails, vehicle.model" = [[1, "wheel"]]\n', "swept twice"),
+    ],
+)
+def test_grouped_keys_are_checked(grid, match):
+    with pytest.raises(CaseError, match=match):
+        load_sweep(write_sweep_text(grid))

@@ -11,6 +11,9 @@ A sweep file (TOML)::
     [grid]                          # every combination of these values is one case
     "run.speed_m_per_s" = [20.0, 40.0, 60.0]
     "ballast.gap" = [[], [{sleeper = 30, gap_m = 1.0e-3}]]
+    # keys that vary together: the half-track with a wheel, two rails with a wheelset
+    "track.rails, vehicle.model, contact.tangential" = [
+        [1, "wheel", "none"], [2, "wheelset", "fastsim"]]
 
 Each case runs into ``DIR/case_NNNN/`` as ``railcyc run`` would; ``DIR/results.csv`` joins the
 parameters and the summary of every case.  A failed case is reported (``error.txt`` in its
@@ -90,16 +93,34 @@ def load_sweep(path) -> dict:
         raise CaseError(
             "grid: expected a [grid] table with at least one 'table.key' = [values] entry"
         )
-    names, values = [], []
-    for name, options in grid.items():
-        if name.count(".") != 1:
-            raise CaseError(f"grid key {name!r}: expected 'table.key', e.g. 'run.speed_m_per_s'")
+    names, axes = [], []
+    for entry, options in grid.items():
+        # "a.b, c.d" = [[x, y], ...]: keys that vary together, one tuple of values per point
+        group = [n.strip() for n in entry.split(",")]
+        for name in group:
+            if name.count(".") != 1 or not all(name.split(".")):
+                raise CaseError(
+                    f"grid key {entry!r}: expected 'table.key' (e.g. 'run.speed_m_per_s'), or "
+                    "keys that vary together separated by commas ('track.rails, vehicle.model')"
+                )
+            if name in names:
+                raise CaseError(f"grid key {entry!r}: {name!r} is swept twice")
         if not isinstance(options, list) or not options:
-            raise CaseError(f"grid.{name} = {options!r}: expected a non-empty list of values")
-        names.append(name)
-        values.append(options)
+            raise CaseError(f"grid.{entry} = {options!r}: expected a non-empty list of values")
+        if len(group) > 1:
+            for i, option in enumerate(options):
+                if not isinstance(option, list) or len(option) != len(group):
+                    raise CaseError(
+                        f"grid.{entry}[{i}] = {option!r}: expected a list of {len(group)} "
+                        f"values, one for each of {', '.join(group)}"
+                    )
+        else:
+            options = [[option] for option in options]
+        names += group
+        axes.append(options)
     cases = []
-    for point in itertools.product(*values):
+    for combination in itertools.product(*axes):
+        point = [value for values in combination for value in values]
         user = _user_tables(base)
         for name, value in zip(names, point):
             table, key = name.split(".")
