@@ -4,6 +4,7 @@ docs/validation.md, "Convergence of the standard preset".
     python docs/standard_convergence.py            # about 15 minutes on 2 cores
     python docs/standard_convergence.py creep      # table 1's two-rail rows and table 3 (10 min)
     python docs/standard_convergence.py directions # table 2's errors with fewer modes per direction
+    python docs/standard_convergence.py lateral    # the lateral cut-off's table
 
 0. The half-track's hanging-sleeper impact against the cut-off frequency.
 1. Hanging-sleeper impact (1 mm gap, 40 m/s; max and min contact force over the static load
@@ -88,6 +89,53 @@ def direction_table() -> None:
             key=abs,
         )
         print(f"| {h['vertical']}, {h['lateral']}, {h['torsion']} | {worst:+.2f} % |", flush=True)
+
+
+def _worst_static_errors(cases: dict) -> dict:
+    """For each named case (20 bays, gravity off): the largest relative error (%) of the static
+    table's quantities against the FE track, and that of the head's lateral displacement."""
+    where = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
+    loads = [(w, f) for w in where for f in ("lateral", "vertical")]
+    fe = [fe_head_response(next(iter(cases.values())), where[w], f) for w, f in loads]
+    out = {}
+    for name, case in cases.items():
+        modal = modal_head_responses(case, [(where[w], f) for w, f in loads])
+        errors = {
+            (w, q): 100 * (m[q] / e[q] - 1)
+            for m, e, (w, f) in zip(modal, fe, loads)
+            for q in (("lateral_m", "roll_rad") if f == "lateral" else ("vertical_m", "roll_rad"))
+        }
+        lateral = [v for (_, q), v in errors.items() if q == "lateral_m"]
+        out[name] = (max(errors.values(), key=abs), max(lateral, key=abs))
+    return out
+
+
+def lateral_table() -> None:
+    """The lateral cut-off (vertical and torsion at 20 kHz): the static errors, and the two-rail
+    hanging-sleeper impact at a 2 mrad angle of attack (a lateral creep force of a fifth of the
+    load; straight, the lateral modes leave the impact unchanged to 1e-5)."""
+    cutoffs = (20000.0, 8000.0, 5000.0, 4000.0, 3000.0, 2000.0)
+    base = {"track": {"bays": 20}, "run": {"gravity_m_per_s2": 0.0}}
+    cases = {c: resolve_case({**base, "rail": {"max_frequency_lateral_hz": c}}) for c in cutoffs}
+    static = _worst_static_errors(cases)
+    print(
+        "| lateral cut-off [kHz] | lateral modes per rail (60 bays) | largest static error "
+        "| largest error of the lateral displacement | 2 mrad: max / static | min / static "
+        "| lateral force / static: max, min |"
+    )
+    print("|---|---|---|---|---|---|---|")
+    for c in cutoffs:
+        rail = {"max_frequency_lateral_hz": c}
+        basis = build_model(resolve_case({"rail": rail})).basis
+        user = {"track": {"rails": 2, "bays": 20}, "vehicle": {"yaw_angle_rad": 2e-3}, "rail": rail}
+        extremes, _ = hanging_sleeper_window(user)
+        (mx, mn), (lmx, lmn) = extremes["normal_force_n"], extremes["lateral_force_n"]
+        worst, lateral = static[c]
+        print(
+            f"| {c / 1e3:g} | {int(np.sum(basis.direction == 'lateral'))} | {worst:+.2f} % "
+            f"| {lateral:+.2f} % | {mx:.5f} | {mn:.5f} | {lmx:.4f}, {lmn:.4f} |",
+            flush=True,
+        )
 
 
 def creep_band_table() -> None:
@@ -228,6 +276,9 @@ if __name__ == "__main__":
     if sys.argv[1:] == ["directions"]:
         direction_table()
         raise SystemExit
+    if sys.argv[1:] == ["lateral"]:
+        lateral_table()
+        raise SystemExit
     if sys.argv[1:] == ["creep"]:  # the two-rail rows of table 1, and table 3
         impact_table(tracks=((2, 20),))
         print()
@@ -240,6 +291,8 @@ if __name__ == "__main__":
     static_table()
     print()
     direction_table()
+    print()
+    lateral_table()
     print()
     impact_table()
     print()

@@ -3,6 +3,7 @@
 import math
 import warnings
 
+import numpy as np
 import pytest
 
 from railcyc.case import PAPER_PRESET, USED_KEYS, UnusedKeyWarning, resolve_case
@@ -167,5 +168,59 @@ def test_the_standard_preset_is_the_paper_with_a_cut_off_that_mode_counts_replac
         {"preset": "standard", "rail": {"modes_vertical": 200, "max_frequency_hz": 5000.0}}
     )
     assert both["rail"]["max_frequency_hz"] == 5000.0
+    # the preset's lateral cut-off goes with its common one: a count replaces both, a given
+    # common cut-off replaces it too (a user's 2.5 kHz means 2.5 kHz laterally as well)
+    assert counted["rail"].get("max_frequency_lateral_hz") is None
+    assert both["rail"].get("max_frequency_lateral_hz") is None
+    common = resolve_case({"rail": {"max_frequency_hz": 2500.0}})
+    assert common["rail"].get("max_frequency_lateral_hz") is None
+    # ... and a direction's own key is kept beside the preset's other cut-offs
+    own = resolve_case({"rail": {"max_frequency_vertical_hz": 9000.0}})
+    assert own["rail"]["max_frequency_vertical_hz"] == 9000.0
+    assert own["rail"]["max_frequency_hz"] == STANDARD_CHANGES["rail"]["max_frequency_hz"]
+    lateral = STANDARD_CHANGES["rail"]["max_frequency_lateral_hz"]
+    assert own["rail"]["max_frequency_lateral_hz"] == lateral
+    # a resolved case resolves to itself (a run folder's case.toml)
+    for case in (standard, counted, both, common, own):
+        case = {k: v for k, v in case.items() if k != "excitation"}
+        assert resolve_case(case)["rail"] == case["rail"]
     with pytest.raises(CaseError, match=r"preset = 'converged'.*'paper', 'standard'"):
         resolve_case({"preset": "converged"})
+
+
+DIRECTION_CUTOFFS = [
+    "max_frequency_vertical_hz",
+    "max_frequency_lateral_hz",
+    "max_frequency_torsion_hz",
+]
+
+
+@pytest.mark.parametrize("key", ["max_frequency_hz", *DIRECTION_CUTOFFS])
+@pytest.mark.parametrize("value", [0.0, -1.0, math.nan, math.inf, "many", True])
+def test_a_bad_cut_off_is_named_with_what_is_allowed_before_any_work(key, value):
+    from railcyc.case import estimate_resources
+
+    # the paper preset counts its modes: the bad cut-off is the only one, on every path
+    case = resolve_case({"preset": "paper", "rail": {key: value}})
+    for work in (estimate_resources, build_model):
+        with pytest.raises(CaseError, match=rf"rail\.{key} = .*expected a finite number > 0"):
+            work(case)
+
+
+def test_a_direction_s_cut_off_wins_over_the_common_one_and_its_count():
+    from railcyc.case import rail_section_from_case
+    from railcyc.modal import rail_modal_basis
+
+    def modes(rail):
+        case = resolve_case({"preset": "paper", "rail": rail})
+        basis = rail_modal_basis(rail_section_from_case(case), 36.0)
+        return {d: basis.frequency_hz[basis.direction == d] for d in ("vertical", "lateral")}
+
+    common = modes({"max_frequency_hz": 2000.0})
+    own = modes({"max_frequency_hz": 2000.0, "max_frequency_lateral_hz": 1000.0})
+    assert np.array_equal(own["vertical"], common["vertical"])  # the other direction keeps it
+    assert own["lateral"].max() < 1000.0 < common["lateral"].max()
+    # the same lateral modes whatever the count: the cut-off wins over modes_lateral
+    counted = modes({"modes_lateral": 400, "max_frequency_lateral_hz": 1000.0})
+    assert np.array_equal(counted["lateral"], own["lateral"])
+    assert counted["vertical"].size == 101  # no common cut-off: the paper's count

@@ -158,6 +158,9 @@ PAPER_PRESET: dict[str, dict[str, Any]] = {
 OPTIONAL_KEYS: dict[tuple[str, str], str] = {
     ("rail", "shear_modulus_pa"): "number",
     ("rail", "max_frequency_hz"): "number",
+    ("rail", "max_frequency_vertical_hz"): "number",
+    ("rail", "max_frequency_lateral_hz"): "number",
+    ("rail", "max_frequency_torsion_hz"): "number",
     ("contact", "creep_max_frequency_hz"): "number",
     ("ballast", "zones_m"): "list of [start, end] pairs",
     ("output", "sleeper_moment"): "list of [sleeper index, section m] pairs",
@@ -197,17 +200,25 @@ TABLE_ARRAYS: dict[tuple[str, str], tuple[str, ...]] = {
 }
 
 #: ``preset = "standard"``, the default: the paper's track with a converged modal content,
-#: every rail mode below the cut-off in every direction
-#: (docs/validation.md, "Convergence of the standard preset"); the creep forces on the modes
-#: up to 2.5 kHz, beyond which the steady creep law does not hold and its damping would bound
-#: the step (docs/model.md section 7); and the step the highest mode allows (20 kHz:
-#: h omega = 2.26, 0.8 of RK4's bound 2.83).
-#: A mode count given without a ``max_frequency_hz`` replaces the cut-off.
+#: every rail mode below 20 kHz vertically and in torsion and below 4 kHz laterally, where the
+#: convergence bars still hold (docs/validation.md, "Convergence of the standard preset"); the
+#: creep forces on the modes up to 2.5 kHz, beyond which the steady creep law does not hold and
+#: its damping would bound the step (docs/model.md section 7); and the step the highest mode
+#: allows (20 kHz: h omega = 2.26, 0.8 of RK4's bound 2.83).
+#: A mode count given without a ``max_frequency_hz`` replaces the cut-offs; a given
+#: ``max_frequency_hz`` replaces the lateral one too (``resolve_case``).
 STANDARD_CHANGES: dict[str, dict[str, Any]] = {
-    "rail": {"max_frequency_hz": 20000.0},
+    "rail": {"max_frequency_hz": 20000.0, "max_frequency_lateral_hz": 4000.0},
     "contact": {"creep_max_frequency_hz": 2500.0},
     "run": {"time_step_s": 1.8e-5},
 }
+#: The rail's frequency cut-offs: every direction's, and each direction's own.
+_CUTOFF_KEYS = (
+    "max_frequency_hz",
+    "max_frequency_vertical_hz",
+    "max_frequency_lateral_hz",
+    "max_frequency_torsion_hz",
+)
 
 PRESETS = ("paper", "standard")
 DEFAULT_PRESET = "standard"
@@ -253,8 +264,11 @@ def resolve_case(user: dict) -> dict:
         counts = {"modes_vertical", "modes_lateral", "modes_torsion"} & set(given)
         for table, values in STANDARD_CHANGES.items():
             for key, value in values.items():
-                if key == "max_frequency_hz" and counts and key not in given:
-                    continue  # the user's mode counts replace the cut-off
+                if key in _CUTOFF_KEYS and key not in given:
+                    if counts and "max_frequency_hz" not in given:
+                        continue  # the user's mode counts replace the preset's cut-offs
+                    if key != "max_frequency_hz" and "max_frequency_hz" in given:
+                        continue  # the user's cut-off replaces the preset's in every direction
                 case[table][key] = value
     case["ballast"]["gap"] = []
     case["excitation"] = {"rail": [], "wheel": []}
@@ -536,35 +550,49 @@ _RHS_S_PER_MODE_SEAT = 5e-10
 _BUILD_RHS_PER_DOF = 60
 
 
+def _branch_wavenumber(omega: float, branch) -> float:
+    """The wavenumber at which ``branch(k)``, a frequency rising with k, reaches ``omega``."""
+    low, high = 0.0, 1.0
+    while branch(high) < omega:
+        high *= 2.0
+    for _ in range(60):  # bisect
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if branch(mid) < omega else (low, mid)
+    return low
+
+
 def _modes_in_direction(case: dict, direction: str) -> int:
-    """Rail modes in one direction, as the counting rule of docs/case-format.md gives them (for
-    ``max_frequency_hz``: the harmonics below the cut-off, from the dispersion relations)."""
-    rail, track = case["rail"], case["track"]
-    length = track["bays"] * track["bay_length_m"]
-    cutoff = rail.get("max_frequency_hz")
-    if cutoff is None:
-        count = int(rail[f"modes_{direction}"])
-        return 0 if count == 0 else 2 * (count // 2) + 1
+    """Rail modes in one direction, as the counting rule of docs/case-format.md gives them (with a
+    cut-off, ``RailSection.cutoff_hz``: the harmonics below it, from the dispersion relations),
+    with ``rail.shear_family`` the thickness-shear partners as modal.py keeps them (of every
+    bending harmonic; with a cut-off, those below it; torsion has none)."""
     from .modal import bending_frequencies_rad_s
 
-    section = rail_section_from_case(case)
+    section = rail_section_from_case(case)  # validates every key before any counting
+    track = case["track"]
+    length = track["bays"] * track["bay_length_m"]
+    cutoff = section.cutoff_hz(direction)
+    shear = bool(section.shear_family) and direction != "torsion"
+    if cutoff is None:
+        count = int(case["rail"][f"modes_{direction}"])
+        modes = 0 if count == 0 else 2 * (count // 2) + 1
+        return 2 * modes if shear else modes
     omega = 2.0 * math.pi * float(cutoff)
+
+    def pairs(wavenumber: float) -> int:  # harmonics n >= 1 with k_n below the wavenumber
+        return int(wavenumber * length / (2.0 * math.pi))
+
     if direction == "torsion":
-        wavenumber = omega / section.torsion_wave_speed_m_per_s()
-    else:
-        beam = tuple(section.bending_constants(direction).values())
-        low, high = 0.0, 1.0
-        while float(bending_frequencies_rad_s(high, *beam)[0]) < omega:
-            high *= 2.0
-        for _ in range(60):  # the lower branch rises with the wavenumber: bisect
-            mid = 0.5 * (low + high)
-            low, high = (
-                (mid, high)
-                if float(bending_frequencies_rad_s(mid, *beam)[0]) < omega
-                else (low, mid)
-            )
-        wavenumber = low
-    return 2 * int(wavenumber * length / (2.0 * math.pi)) + 1
+        return 2 * pairs(omega / section.torsion_wave_speed_m_per_s()) + 1
+    beam = tuple(section.bending_constants(direction).values())
+    n_bending = pairs(
+        _branch_wavenumber(omega, lambda k: float(bending_frequencies_rad_s(k, *beam)[0]))
+    )
+    modes = 2 * n_bending + 1
+    if shear and float(bending_frequencies_rad_s(0.0, *beam)[1]) < omega:
+        shear_k = _branch_wavenumber(omega, lambda k: float(bending_frequencies_rad_s(k, *beam)[1]))
+        modes += 2 * min(pairs(shear_k), n_bending) + 1
+    return modes
 
 
 def estimate_resources(case: dict) -> dict:
@@ -579,8 +607,6 @@ def estimate_resources(case: dict) -> dict:
     rails = track["rails"]
     directions = ("vertical",) if rails == 1 else ("vertical", "lateral", "torsion")
     n_rail = sum(_modes_in_direction(case, d) for d in directions)
-    if case["rail"].get("shear_family"):
-        n_rail *= 2
     sleeper = case["sleeper"]
     if sleeper["model"] == "flexible":
         per_sleeper = int(sleeper["modes"]) + 3

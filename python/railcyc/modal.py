@@ -205,7 +205,8 @@ def rail_modal_basis(
 
     Mode counts per direction follow the counting rule ("100" = the rigid mode + pairs n = 1..50,
     101 modes); a count of 0 leaves the direction out.  With ``rail.max_frequency_hz`` every pair
-    whose bending (or torsion) frequency is below the cut-off is kept instead, on every direction.
+    whose bending (or torsion) frequency is below the cut-off is kept instead, on every direction;
+    ``rail.max_frequency_<direction>_hz`` sets one direction's cut-off (``RailSection.cutoff_hz``).
     ``rail.shear_family`` adds the thickness-shear partner of every retained bending harmonic
     (with a cut-off: those below it).
     """
@@ -218,11 +219,11 @@ def rail_modal_basis(
         "lateral": rail.modes_lateral,
         "torsion": rail.modes_torsion,
     }
-    cutoff = rail.max_frequency_hz
     rho = rail.density_kg_per_m3
     for direction in directions:
         if direction not in DIRECTIONS:
             raise CaseError(f"direction = {direction!r}: expected one of {DIRECTIONS}")
+        cutoff = rail.cutoff_hz(direction)
         if cutoff is None and counts[direction] == 0:
             continue
         if direction == "torsion":

@@ -22,7 +22,9 @@ class RailSection:
     Parameters mirror the ``[rail]`` table of docs/case-format.md.  ``shear_modulus_pa`` defaults to
     ``E / (2 (1 + nu))``; when it is given it wins over ``poisson_ratio``.  The mode counts follow
     the counting rule of docs/model.md section 2 ("N modes" = the rigid mode + pairs n = 1..N/2);
-    ``max_frequency_hz``, when given, replaces the counts by a frequency cut-off.
+    ``max_frequency_hz``, when given, replaces the counts by a frequency cut-off;
+    ``max_frequency_<direction>_hz`` replaces it (or the count) for one direction
+    (``cutoff_hz``).
     """
 
     youngs_modulus_pa: float = 2.1e11
@@ -44,6 +46,9 @@ class RailSection:
     modes_torsion: int = 100
     shear_family: bool = False
     max_frequency_hz: Optional[float] = None
+    max_frequency_vertical_hz: Optional[float] = None
+    max_frequency_lateral_hz: Optional[float] = None
+    max_frequency_torsion_hz: Optional[float] = None
     shear_modulus_pa: Optional[float] = field(default=None)
 
     # Allowed ranges, one place: (low, high, low inclusive)
@@ -85,10 +90,15 @@ class RailSection:
         for name in ("modes_vertical", "modes_lateral", "modes_torsion"):
             check_count(prefix + name, getattr(self, name), low=0)
         check_bool(prefix + "shear_family", self.shear_family)
-        if self.max_frequency_hz is not None:
-            check_finite_number(
-                prefix + "max_frequency_hz", self.max_frequency_hz, low=0.0, low_inclusive=False
-            )
+        for name in (
+            "max_frequency_hz",
+            "max_frequency_vertical_hz",
+            "max_frequency_lateral_hz",
+            "max_frequency_torsion_hz",
+        ):
+            value = getattr(self, name)
+            if value is not None:
+                check_finite_number(prefix + name, value, low=0.0, low_inclusive=False)
         if self.shear_modulus_pa is not None:
             check_finite_number(
                 prefix + "shear_modulus_pa", self.shear_modulus_pa, low=0.0, low_inclusive=False
@@ -104,6 +114,13 @@ class RailSection:
         return tuple(f.name for f in fields(cls))
 
     # Derived quantities ---------------------------------------------------------------------
+    def cutoff_hz(self, direction: str) -> Optional[float]:
+        """The frequency cut-off of one direction ("vertical", "lateral" or "torsion"): its own
+        ``max_frequency_<direction>_hz``, else ``max_frequency_hz``; ``None`` when the
+        direction's modes are counted (``modes_<direction>``) instead."""
+        own = getattr(self, f"max_frequency_{direction}_hz")
+        return self.max_frequency_hz if own is None else own
+
     @property
     def shear_modulus(self) -> float:
         """G in Pa: the given shear modulus, else E / (2 (1 + nu))."""
