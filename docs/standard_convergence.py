@@ -1,10 +1,11 @@
-"""Convergence of the default preset (``standard``: every rail mode below 20 kHz), the tables of
-docs/validation.md, "Convergence of the standard preset".
+"""Convergence of the default preset (``standard``: every rail mode below 20 kHz, laterally below
+4 kHz), the tables of docs/validation.md, "Convergence of the standard preset".
 
     python docs/standard_convergence.py            # about 15 minutes on 2 cores
     python docs/standard_convergence.py creep      # table 1's two-rail rows and table 3 (10 min)
     python docs/standard_convergence.py directions # table 2's errors with fewer modes per direction
     python docs/standard_convergence.py lateral    # the lateral cut-off's table
+    python docs/standard_convergence.py static     # the static table
 
 0. The half-track's hanging-sleeper impact against the cut-off frequency.
 1. Hanging-sleeper impact (1 mm gap, 40 m/s; max and min contact force over the static load
@@ -14,6 +15,8 @@ docs/validation.md, "Convergence of the standard preset".
    over a sleeper and at mid-span, railcyc's assembled linear track against the independent
    finite-element track of tests/test_standard_preset.py, for the paper's 101 modes, the default
    and the paper's modes with a static (residual-flexibility) correction at the load point.
+3. The lateral cut-off: the static errors and the two-rail impact at a 2 mrad angle of attack
+   against the lateral modes' cut-off, the other directions at 20 kHz.
 """
 
 from __future__ import annotations
@@ -63,13 +66,13 @@ def impact_table(tracks=((1, 60), (2, 20))) -> None:
 
 
 def direction_table() -> None:
-    """The static table's largest error with fewer harmonics in one direction (the others at the
-    default's): which direction's modes the bar needs."""
+    """The static table's largest error with fewer harmonics in one direction (the others at
+    20 kHz, the lateral modes too): which direction's modes the bar needs."""
     base = {"track": {"bays": 20}, "run": {"gravity_m_per_s2": 0.0}}
     where = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
     loads = [(w, f) for w in where for f in ("lateral", "vertical")]
     fe = [fe_head_response(resolve_case(base), where[w], f) for w, f in loads]
-    n = _harmonics(base)
+    n = _harmonics({**base, "rail": {"max_frequency_lateral_hz": 20000.0}})
     print("| harmonics (vertical, lateral, torsion) | largest static error |")
     print("|---|---|")
     trims = ((1, 1, 1), (1, 0.5, 1), (1, 0.25, 1), (0.5, 1, 1), (1, 1, 0.8))
@@ -101,11 +104,11 @@ def _worst_static_errors(cases: dict) -> dict:
     for name, case in cases.items():
         modal = modal_head_responses(case, [(where[w], f) for w, f in loads])
         errors = {
-            (w, q): 100 * (m[q] / e[q] - 1)
+            (w, f, q): 100 * (m[q] / e[q] - 1)
             for m, e, (w, f) in zip(modal, fe, loads)
             for q in (("lateral_m", "roll_rad") if f == "lateral" else ("vertical_m", "roll_rad"))
         }
-        lateral = [v for (_, q), v in errors.items() if q == "lateral_m"]
+        lateral = [v for (_, _, q), v in errors.items() if q == "lateral_m"]
         out[name] = (max(errors.values(), key=abs), max(lateral, key=abs))
     return out
 
@@ -247,7 +250,7 @@ def static_table() -> None:
     paper = resolve_case({"preset": "paper", **base})
     paper["rail"].update(modes_vertical=34, modes_lateral=34, modes_torsion=34)
     standard = resolve_case(base)
-    cases = {"paper's content (34 modes)": paper, "standard (20 kHz)": standard}
+    cases = {"paper's content (34 modes)": paper, "standard (default)": standard}
     results = {
         name: modal_head_responses(c, [(where[w], f) for w, f in loads])
         for name, c in cases.items()
@@ -278,6 +281,9 @@ if __name__ == "__main__":
         raise SystemExit
     if sys.argv[1:] == ["lateral"]:
         lateral_table()
+        raise SystemExit
+    if sys.argv[1:] == ["static"]:
+        static_table()
         raise SystemExit
     if sys.argv[1:] == ["creep"]:  # the two-rail rows of table 1, and table 3
         impact_table(tracks=((2, 20),))

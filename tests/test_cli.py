@@ -24,12 +24,14 @@ def test_modes_json_reports_the_pinned_pinned_frequency(tmp_path, capsys):
 def test_the_standard_preset_keeps_every_rail_mode_below_its_cut_off(tmp_path, capsys):
     from railcyc.case import STANDARD_CHANGES
 
-    cutoff = STANDARD_CHANGES["rail"]["max_frequency_hz"]
+    rail = STANDARD_CHANGES["rail"]
     case = tmp_path / "standard.toml"
     case.write_text('preset = "standard"\n')
     assert main(["modes", str(case), "--json"]) == 0
     rows = json.loads(capsys.readouterr().out)["rail_modes"]
     for direction in ("vertical", "lateral", "torsion"):
+        # a direction's own cut-off, else the common one
+        cutoff = rail.get(f"max_frequency_{direction}_hz", rail["max_frequency_hz"])
         freqs = sorted(r["frequency_hz"] for r in rows if r["direction"] == direction)
         assert freqs[-1] < cutoff
         # the next pair lies above the cut-off: its spacing is at most that of the last pairs

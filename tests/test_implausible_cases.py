@@ -55,6 +55,27 @@ def test_the_estimate_counts_the_coordinates_of_the_model():
 
 
 @pytest.mark.parametrize(
+    "rail",
+    [
+        {"shear_family": True},  # the standard preset's cut-offs: vertical shear partners
+        {"shear_family": True, "max_frequency_hz": 16000.0},  # lateral partners too (> 12.5 kHz)
+        {"shear_family": True, "modes_vertical": 40, "max_frequency_torsion_hz": 3000.0},
+        {"max_frequency_vertical_hz": 5000.0, "modes_lateral": 0},
+    ],
+)
+def test_the_estimate_counts_shear_partners_and_each_direction_s_cut_off(rail):
+    # the estimate's count comes from the dispersion relations' wavenumbers at the cut-offs,
+    # the basis from harmonic-by-harmonic frequencies: the same rule, so the same count; the
+    # shear family doubles the bending directions' counted modes only (torsion has none)
+    from railcyc.case import rail_section_from_case
+    from railcyc.modal import rail_modal_basis
+
+    case = resolve_case({"track": {"bays": 20}, "rail": rail})
+    built = rail_modal_basis(rail_section_from_case(case), 20 * 0.6).n_modes
+    assert estimate_resources(case)["n_rail_modes"] == built
+
+
+@pytest.mark.parametrize(
     "tables, key",
     [
         ({"rail": {"area_m2": 7670.0}}, "rail.area_m2"),  # cm^2 written as m^2

@@ -231,6 +231,33 @@ def test_counting_rule_and_cutoff(uic60, ring_length_m):
     assert (shear.family == "shear").sum() == 2 * 101  # vertical and lateral partners
 
 
+def test_a_direction_s_own_cut_off_and_its_shear_partners(uic60, ring_length_m):
+    # lateral and torsion by their own cut-offs, vertical by its count (no common cut-off)
+    rail = RailSection(
+        max_frequency_lateral_hz=1500.0, max_frequency_torsion_hz=800.0, shear_family=True
+    )
+    basis = rail_modal_basis(rail, ring_length_m)
+    for direction, cutoff in (("lateral", 1500.0), ("torsion", 800.0)):
+        sel = basis.direction == direction
+        assert basis.frequency_hz[sel].max() < cutoff
+        # the first harmonic left out lies above the cut-off (on a basis counted past it)
+        n_next = basis.harmonic[sel].max() + 1
+        richer = rail_modal_basis(
+            RailSection(modes_lateral=2 * n_next, modes_torsion=2 * n_next), ring_length_m
+        )
+        nxt = richer.frequency_hz[(richer.direction == direction) & (richer.harmonic == n_next)]
+        assert nxt.min() >= cutoff
+    vertical = basis.direction == "vertical"
+    assert (vertical & (basis.family == "bending")).sum() == 101  # the count
+    assert (vertical & (basis.family == "shear")).sum() == 101  # every counted harmonic's
+    # the shear family cuts on at sqrt(kAG / rho I) (12.5 kHz laterally): above 1.5 kHz, no
+    # lateral partner; torsion has none
+    const = uic60.bending_constants("lateral")
+    cut_on = math.sqrt(const["shear_stiffness_n"] / const["rotary_inertia_kg_m"]) / (2 * math.pi)
+    assert cut_on > 1500.0
+    assert not np.any((basis.family == "shear") & (basis.direction != "vertical"))
+
+
 def test_torsion_frequencies_are_the_st_venant_wave(uic60, ring_length_m):
     basis = rail_modal_basis(uic60, ring_length_m, ("torsion",))
     g = uic60.shear_modulus

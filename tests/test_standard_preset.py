@@ -161,13 +161,26 @@ def test_standard_static_head_response_within_half_a_percent_of_the_fe_track(
 ):
     modal, fe = static_pairs[("standard", where, force)]
     # the truncated modes make the track too stiff, by an error of order 1/N in torsion and in
-    # shear (the modal tails sum 1/k^2); 0.5 % is the bar for the default (measured 0.07-0.41 %,
+    # shear (the modal tails sum 1/k^2); 0.5 % is the bar for the default (measured 0.07-0.42 %,
     # the roll under the lateral force at mid-span the largest; docs/validation.md)
     error = modal[quantity] / fe[quantity] - 1.0
     assert abs(error) < 5e-3, (where, force, quantity, error)
     # ... and the test can tell: the paper's modal content misses by more (0.7-9.4 %)
     paper, fe_paper = static_pairs[("paper", where, force)]
     assert abs(paper[quantity] / fe_paper[quantity] - 1.0) > 2.0 * abs(error)
+
+
+def test_the_lateral_cut_off_is_what_the_lateral_displacement_needs_with_margin(static_pairs):
+    # the preset keeps the lateral bending modes below 4 kHz only: the static bar holds with
+    # them (the test above), and the lateral modes are what it rests on: at half the cut-off the
+    # head's lateral displacement at mid-span misses the 0.5 % bar (measured: -0.31 % at 4 kHz,
+    # -0.70 % at 2 kHz; docs/validation.md, the lateral cut-off's table)
+    lateral_hz = STANDARD_CHANGES["rail"]["max_frequency_lateral_hz"]
+    assert lateral_hz < CUTOFF_HZ  # its own cut-off, below the common one
+    _, fe = static_pairs[("standard", "mid-span", "lateral")]
+    half = resolve_case({**STATIC_CASE, "rail": {"max_frequency_lateral_hz": 0.5 * lateral_hz}})
+    (modal,) = modal_head_responses(half, [(POSITIONS["mid-span"], "lateral")])
+    assert abs(modal["lateral_m"] / fe["lateral_m"] - 1.0) > 5e-3
 
 
 def test_a_flat_shorter_than_the_modes_resolve_is_warned_naming_the_key():
@@ -260,8 +273,8 @@ def test_standard_hanging_sleeper_extremes_change_below_0p3_percent_with_2x_and_
 
 def test_standard_two_rail_hanging_sleeper_extremes_change_below_0p3_percent_with_2x_modes():
     # two rails, wheelset, FASTSIM, 20 bays (as above); twice the harmonics in every direction
-    # (2167 modes per rail; four times, 4331 per rail and a shorter step, is left to
-    # docs/standard_convergence.py: minutes, not CI).  Measured change 0.13 % (max), 0.10 % (min)
+    # (1807 modes per rail; four times, 3611 per rail and a shorter step, is left to
+    # docs/standard_convergence.py: minutes, not CI).  Measured change 0.13 % (max), 0.11 % (min)
     # at twice, 0.11 % and 0.07 % at four times
     track = {"preset": "standard", "track": {"rails": 2, "bays": 20}}
     n = _harmonics(track)
