@@ -207,6 +207,10 @@ def test_a_roughness_wavelength_above_the_highest_mode_is_warned_naming_the_key(
     # 40 m/s over 20 mm: 2 kHz, above the 1 kHz cut-off
     with pytest.warns(ModalResolutionWarning, match=r"raise rail\.max_frequency_hz to above 2000"):
         build_model(resolve_case(user))
+    # a vertical cut-off of its own is the key to raise when it is set
+    user["rail"] = {"max_frequency_vertical_hz": 1000.0}
+    with pytest.warns(ModalResolutionWarning, match=r"raise rail\.max_frequency_vertical_hz to"):
+        build_model(resolve_case(user))
     # the standard preset resolves it
     del user["rail"]
     user["preset"] = "standard"
@@ -309,8 +313,8 @@ def test_railcyc_run_warns_in_one_line_naming_the_key(tmp_path):
 
 def test_the_creep_band_keeps_the_impact_and_the_creep_forces_and_lifts_the_step_bound():
     # the standard preset's creep forces act on the rail modes up to 2.5 kHz only (docs/model.md
-    # section 7); against every mode carrying them, on a short two-rail ring (the modes below
-    # 20 kHz), at a 2 mrad angle of attack (so that the lateral creep force is 20 % of the load)
+    # section 7); against every mode carrying them, on a short two-rail ring (the preset's
+    # modes), at a 2 mrad angle of attack (so that the lateral creep force is 20 % of the load)
     track = {"track": {"rails": 2, "bays": 10}, "vehicle": {"yaw_angle_rad": 2e-3}}
     band, band_step = hanging_sleeper_window(track)
     # 1 MHz: above every mode
@@ -318,7 +322,7 @@ def test_the_creep_band_keeps_the_impact_and_the_creep_forces_and_lifts_the_step
         {**track, "contact": {"creep_max_frequency_hz": 1e6}}
     )
     # the impact: the convergence bar of the preset, 0.3 % of the static load (measured on 20 bays
-    # with every mode below 20 kHz: 2.6e-4, docs/validation.md)
+    # with the preset's modes: 2.9e-4, docs/validation.md)
     for a, b in zip(band["normal_force_n"], every["normal_force_n"]):
         assert abs(a - b) < 3e-3, (band, every)
     # the lateral creep force, a steady 0.19-0.20 of the load: its extremes to 1 % of the load

@@ -444,10 +444,14 @@ def check_modal_resolution(case, basis, speed_m_per_s, rail_profiles, wheel_prof
     if speed_m_per_s <= 0.0 or not np.any(vertical):
         return []
     top_hz = float(basis.frequency_hz[vertical].max())
-    raise_key = (
-        "rail.max_frequency_hz"
-        if case["rail"].get("max_frequency_hz") is not None
-        else "rail.modes_vertical"
+    # the key that sets the vertical modes (RailSection.cutoff_hz's order)
+    raise_key = next(
+        (
+            f"rail.{key}"
+            for key in ("max_frequency_vertical_hz", "max_frequency_hz")
+            if case["rail"].get(key) is not None
+        ),
+        "rail.modes_vertical",
     )
     need = []  # (what, frequency Hz)
     rail_waves = [c.wavelength_m for p in rail_profiles for c in p.components]
@@ -471,7 +475,7 @@ def check_modal_resolution(case, basis, speed_m_per_s, rail_profiles, wheel_prof
             messages.append(
                 f"{what} at {speed_m_per_s:g} m/s excites {f_hz:.0f} Hz, above the highest "
                 f"vertical rail mode ({top_hz:.0f} Hz): raise {raise_key} to above {f_hz:.0f} Hz"
-                if raise_key == "rail.max_frequency_hz"
+                if raise_key != "rail.modes_vertical"
                 else f"{what} at {speed_m_per_s:g} m/s excites {f_hz:.0f} Hz, above the highest "
                 f"vertical rail mode ({top_hz:.0f} Hz): raise {raise_key} (or set "
                 f"rail.max_frequency_hz above {f_hz:.0f} Hz)"
