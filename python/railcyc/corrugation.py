@@ -237,8 +237,8 @@ def _check_modes(sim: Simulation, settings: CorrugationSettings, speed: float) -
             f"corrugation.min_wavelength_m = {settings.min_wavelength_m:g}: at {speed:g} m/s it "
             f"passes at {passing_hz:.0f} Hz, but the highest vertical rail mode is "
             f"{top_hz:.0f} Hz (below {MODAL_MARGIN:g} x {passing_hz:.0f} Hz): the short "
-            "wavelengths are not resolved; raise rail.max_frequency_hz (or the mode counts) "
-            "or corrugation.min_wavelength_m",
+            "wavelengths are not resolved; raise rail.max_frequency_hz (or "
+            "rail.max_frequency_vertical_hz, or the mode counts) or corrugation.min_wavelength_m",
             ModalResolutionWarning,
             stacklevel=3,
         )
