@@ -1,0 +1,592 @@
+"""A residual-flexibility (static) correction for the truncated rail modes, at every seat and at
+the load together: the tables of docs/validation.md, "A residual-flexibility correction instead
+of modes".
+
+    nice python docs/residual_flexibility.py    # about a minute on one core
+
+The rail of a ring keeps its modes up to a cut-off (rigid modes included); the modes left out
+answer a load at the seats and at the head almost statically, so they are represented by the
+residual flexibility R between every pair of load points (the foot point of every seat, the 6
+components the pads act on, and the head point):
+
+    R(x, x') = G(x, x') - sum over the retained elastic modes of Phi_r(x) Phi_r(x')^T / omega_r^2
+
+with G the exact static flexibility of the free ring without its rigid modes, in closed form per
+harmonic (a Timoshenko beam in each plane, St Venant torsion; Fourier series summed by Bernoulli
+polynomials, so R is the whole tail, to every frequency).  The supported track is then solved
+with the rail's compliance at the load points = retained modes + R, the pads and the rigid
+sleepers as in railcyc's linear track (railcyc.receptance.assemble_linear_track), written as a
+mixed system in the modal coordinates q, the sleeper coordinates s and the pad forces g:
+
+    (Omega^2 - w^2 + i w C_r) q - A^T g = Phi(x_h) f
+    (K_s - w^2 + i w C_s) s + S^T g = 0
+    g + Z_p (A q + R_pp g - S s) = -Z_p R_ph f,        Z_p = K_p + i w C_p
+
+(A: the retained modes at the seats' foot points; S: the seat shapes; f: the load at the head
+point as a force on the rail axis).  The head's motion is Phi(x_h)^T q + R_hp g + R_hh f.
+With R = 0 this is railcyc's linear track (checked below to round-off).
+
+1. The static head response (tests/test_standard_preset.py) against the independent FE track,
+   for the paper's modal content and cut-offs of 3 to 20 kHz, with R in full, in parts, and
+   with its cross terms kept only up to a distance.
+2. The half-track's receptance (tests/test_receptance.py) against Heckl, R quasi-static.
+3. R's structure: its cross terms against the seat distance per direction, the pad + R and
+   Hertz + R series stiffnesses and the internal state's rates against the RK4 step.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+# one core: small dense solves, which threaded BLAS only slows down on a shared machine
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
+import scipy.linalg  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+from railcyc.case import resolve_case  # noqa: E402
+from railcyc.model import build_model  # noqa: E402
+from railcyc.modal import rail_modal_basis  # noqa: E402
+from railcyc.rail import RailSection  # noqa: E402
+from railcyc.receptance import point_and_transfer_over_and_between_sleepers  # noqa: E402
+from test_receptance import F_ALL, F_BAND, heckl_receptance, third_octave_bands  # noqa: E402
+from test_standard_preset import (  # noqa: E402
+    _section_matrix,
+    fe_head_response,
+    modal_head_responses,
+)
+
+BAY_M = 0.6
+# axis components (w_y, w_z, psi_x, psi_y, psi_z) of each direction
+DIRECTION_COMPONENTS = {"vertical": (1, 3), "lateral": (0, 4), "torsion": (2,)}
+
+
+# ---------------------------------------------------------------------------------------------
+# The residual flexibility
+# ---------------------------------------------------------------------------------------------
+def _bernoulli_sums(theta: np.ndarray) -> dict:
+    """sum over n >= 1 of cos(n t)/n^2, sin(n t)/n^3, cos(n t)/n^4 for t in [0, 2 pi)."""
+    t = np.mod(theta, 2.0 * math.pi)
+    p = math.pi
+    return {
+        "c2": p * p / 6.0 - p * t / 2.0 + t * t / 4.0,
+        "s3": p * p * t / 6.0 - p * t * t / 4.0 + t**3 / 12.0,
+        "c4": p**4 / 90.0 - p * p * t * t / 12.0 + p * t**3 / 12.0 - t**4 / 48.0,
+    }
+
+
+def ring_flexibility(rail: RailSection, length_m: float, xa, xb, directions) -> np.ndarray:
+    """(n_a, n_b, 5, 5): the static flexibility of the free ring without its rigid modes, axis
+    motion at xa per axis force (or moment) at xb, in ``COMPONENTS`` order.
+
+    Per harmonic k = 2 pi n / L the Timoshenko plane (W, Psi) has the static stiffness
+    [[kAG k^2, i k kAG], [-i k kAG, EI k^2 + kAG]] (for exp(i k x)), whose inverse is
+    [[1/(EI k^4) + 1/(kAG k^2), -i/(EI k^3)], [i/(EI k^3), 1/(EI k^2)]]; n = 0 keeps the uniform
+    shear rotation 1/kAG (W rigid, left out).  Torsion: 1/(GJ k^2).  G = (1/L) sum over n != 0
+    of exp(i k (x - x')) K^-1, summed in closed form."""
+    xa, xb = np.atleast_1d(xa), np.atleast_1d(xb)
+    theta = 2.0 * math.pi * np.subtract.outer(xa, xb) / length_m
+    s = _bernoulli_sums(theta)
+    scale = length_m / (2.0 * math.pi)
+    g = np.zeros(theta.shape + (5, 5))
+    for direction in directions:
+        if direction == "torsion":
+            gj = rail.shear_modulus * rail.torsion_constant_m4
+            g[..., 2, 2] = 2.0 * s["c2"] * scale**2 / (gj * length_m)
+            continue
+        c = rail.bending_constants(direction)
+        ei, kag = c["bending_stiffness_n_m2"], c["shear_stiffness_n"]
+        w, rot = DIRECTION_COMPONENTS[direction]
+        sign = -1.0 if direction == "vertical" else 1.0  # psi = sign * Psi (docs/model.md 2)
+        ww = 2.0 * (s["c4"] * scale**4 / ei + s["c2"] * scale**2 / kag) / length_m
+        # (1/L) sum_{n != 0} exp(i n t) (-i) / (EI k^3) = (2 / L) scale^3 S3 / EI
+        wpsi = 2.0 * s["s3"] * scale**3 / (ei * length_m)
+        psipsi = (2.0 * s["c2"] * scale**2 / ei + 1.0 / kag) / length_m
+        g[..., w, w] = ww
+        g[..., w, rot] = sign * wpsi
+        g[..., rot, w] = -sign * wpsi
+        g[..., rot, rot] = psipsi
+    return g
+
+
+def retained_flexibility(basis, xa, xb) -> np.ndarray:
+    """(n_a, n_b, 5, 5): sum over the basis's elastic modes of Phi_r(xa) Phi_r(xb)^T / omega^2."""
+    pa, _ = basis.shapes(xa)
+    pb, _ = basis.shapes(xb)
+    w = basis.omega_rad_s
+    elastic = w > 0.0
+    return np.einsum("arj,brk,r->abjk", pa[:, elastic], pb[:, elastic], 1.0 / w[elastic] ** 2)
+
+
+def residual_flexibility(model, xa, xb) -> np.ndarray:
+    """R between the points (axis components): the exact ring minus the retained modes, in the
+    directions the basis has."""
+    directions = sorted(set(model.basis.direction))
+    g = ring_flexibility(model.rail, model.length_m, xa, xb, directions)
+    return g - retained_flexibility(model.basis, xa, xb)
+
+
+# ---------------------------------------------------------------------------------------------
+# The supported track with the rail's compliance = retained modes + R
+# ---------------------------------------------------------------------------------------------
+def _cyclic_distance(model, xa, xb) -> np.ndarray:
+    d = np.abs(np.subtract.outer(xa, xb)) % model.length_m
+    return np.minimum(d, model.length_m - d)
+
+
+class Track:
+    """The linear track of a case with the residual flexibility at the seats and one head
+    point ``x_load_m`` on rail 0: assembled once, solved for any part of R and frequency."""
+
+    def __init__(self, case: dict, x_load_m: float):
+        model = build_model(case)
+        self.model = model
+        basis, rails = model.basis, model.rails
+        n_r = basis.n_modes
+        self.n_r, self.rails = n_r, rails
+        bay = model.case["track"]["bay_length_m"]
+        t_foot = _section_matrix(-model.rail.foot_below_axis_m)
+        self.t_head = _section_matrix(model.rail.head_above_axis_m)
+        seats = []  # (rail, x, sleeper index, seat index)
+        for j, s in enumerate(model.sleepers):
+            for seat in range(s.n_seats):
+                x = (j + 0.5) * bay + float(s.seat_offset_x_m[seat])
+                seats.append((int(s.seat_rail[seat]), x, j, seat))
+        self.seats = seats
+        n_p = 6 * len(seats)
+        n_sub = [s.n_q for s in model.sleepers]
+        sub_offset = np.r_[0, np.cumsum(n_sub)]
+        n_s = int(sub_offset[-1])
+        self.n = rails * n_r + n_s + n_p
+        self.i_s = rails * n_r
+        self.i_p = rails * n_r + n_s
+        # the rail modes and the seats: A (n_p, rails n_r), S (n_p, n_s)
+        a = np.zeros((n_p, rails * n_r))
+        sm = np.zeros((n_p, n_s))
+        x_seat = np.array([x for _, x, _, _ in seats])
+        phi_seat, _ = basis.shapes(x_seat)
+        for p, (r, _, j, seat) in enumerate(seats):
+            a[6 * p : 6 * p + 6, r * n_r : (r + 1) * n_r] = t_foot @ phi_seat[p].T
+            cols = slice(sub_offset[j], sub_offset[j + 1])
+            sm[6 * p : 6 * p + 6, cols] = np.asarray(model.sleepers[j].seat_shapes[seat])
+        self.a, self.sm = a, sm
+        self.k_s = scipy.linalg.block_diag(*[s.linear_stiffness_matrix() for s in model.sleepers])
+        self.c_s = scipy.linalg.block_diag(*[s.linear_damping_matrix() for s in model.sleepers])
+        self.k_p = np.asarray(model.pad_stiffness)
+        self.c_p = np.asarray(model.pad_damping)
+        self.omega = np.tile(basis.omega_rad_s, rails)
+        self.xi = np.tile(basis.damping_ratio, rails)
+        # the head point on rail 0
+        self.x_load = float(x_load_m)
+        phi_h, _ = basis.shapes([x_load_m])
+        self.phi_h = np.zeros((rails * n_r, 5))
+        self.phi_h[:n_r] = phi_h[0]
+        # R between every pair of points on one rail (axis components), and their distances
+        x_all = np.r_[x_seat, x_load_m]
+        self.r_axis = residual_flexibility(model, x_all, x_all)  # (n_pts, n_pts, 5, 5)
+        self.distance = _cyclic_distance(model, x_all, x_all)
+        self.same_rail = np.equal.outer(
+            np.r_[[r for r, *_ in seats], 0], np.r_[[r for r, *_ in seats], 0]
+        )
+        self.t_points = [t_foot] * len(seats) + [np.eye(5)]  # seats: foot 6-vector; head: axis
+        # pad force components that nothing moves (the half-track's lateral ones) stay zero
+        # (diagonal pads): they are left out of the solve
+        full_r = self.residual("full")[0]
+        assert np.count_nonzero(self.k_p - np.diag(np.diag(self.k_p))) == 0
+        assert np.count_nonzero(self.c_p - np.diag(np.diag(self.c_p))) == 0
+        self.active = np.any(a != 0.0, axis=1) | np.any(sm != 0.0, axis=1)
+        self.active |= np.any(full_r != 0.0, axis=1)
+
+    def residual(self, part: str = "full", radius_m: float = math.inf, directions=None):
+        """(R_pp (n_p, n_p), R_ph (n_p, 5), R_hh (5, 5)) of the chosen part of R.
+
+        ``part``: "none", "load" (R_hh), "seats" (each seat's own block), "seats+load"
+        (both, no cross terms), "full"; with "full", cross terms between points further apart
+        than ``radius_m`` are dropped; ``directions``: the directions whose R is kept (all)."""
+        n_pts = len(self.seats) + 1
+        keep = np.zeros((n_pts, n_pts), dtype=bool)
+        own = np.eye(n_pts, dtype=bool)
+        if part == "load":
+            keep[-1, -1] = True
+        elif part == "seats":
+            keep = own.copy()
+            keep[-1, -1] = False
+        elif part == "seats+load":
+            keep = own.copy()
+        elif part == "full":
+            keep = self.same_rail & (self.distance <= radius_m + 1e-9)
+        elif part != "none":
+            raise ValueError(part)
+        keep &= self.same_rail
+        r = self.r_axis * keep[:, :, None, None]
+        if directions is not None:
+            comps = [c for d in directions for c in DIRECTION_COMPONENTS[d]]
+            mask = np.zeros(5, dtype=bool)
+            mask[comps] = True
+            r = r * np.outer(mask, mask)
+        n_p = 6 * len(self.seats)
+        r_pp = np.zeros((n_p, n_p))
+        r_ph = np.zeros((n_p, 5))
+        t = self.t_points
+        for p in range(len(self.seats)):
+            for q in range(len(self.seats)):
+                if keep[p, q]:
+                    r_pp[6 * p : 6 * p + 6, 6 * q : 6 * q + 6] = t[p] @ r[p, q] @ t[q].T
+            r_ph[6 * p : 6 * p + 6] = t[p] @ r[p, -1]
+        return r_pp, r_ph, r[-1, -1]
+
+    def solve(self, axis_force: np.ndarray, residual, omega_rad_s: float = 0.0) -> np.ndarray:
+        """Axis motion (5,) of rail 0 at the head point under the axis force ``axis_force`` (5,)
+        there, at circular frequency ``omega_rad_s`` (0: static).
+
+        The modal rows are diagonal: every mode with a nonzero modal dynamic stiffness d_r is
+        eliminated (q_r = (A^T g + b)_r / d_r), which leaves the pad forces, the sleepers and
+        (statically) the rigid modes: A D^-1 A^T is the retained modes' flexibility."""
+        r_pp, r_ph, r_hh = residual
+        act = self.active
+        r_pp, r_ph = r_pp[np.ix_(act, act)], r_ph[act]
+        w = omega_rad_s
+        d = self.omega**2 - w**2 + 2j * w * self.xi * self.omega if w else self.omega**2
+        elim = d != 0.0
+        kept = np.flatnonzero(~elim)
+        a_e, a_k = self.a[act][:, elim], self.a[act][:, kept]
+        ph_e, ph_k = self.phi_h[elim], self.phi_h[kept]
+        b = self.phi_h @ axis_force
+        inv_d = 1.0 / d[elim]
+        n_k, n_s, n_p = kept.size, self.k_s.shape[0], int(act.sum())
+        z_seat = np.diag(self.k_p) + 1j * w * np.diag(self.c_p) if w else np.diag(self.k_p)
+        z = np.tile(z_seat, len(self.seats))[act][:, None]  # diagonal, as a column
+        dtype = complex if w else float
+        m = np.zeros((n_k + n_s + n_p,) * 2, dtype=dtype)
+        rhs = np.zeros(n_k + n_s + n_p, dtype=dtype)
+        ik, i_s, i_p = slice(0, n_k), slice(n_k, n_k + n_s), slice(n_k + n_s, None)
+        # kept (zero-stiffness) modes: -A_k^T g = b_k
+        m[ik, i_p] = -a_k.T
+        rhs[ik] = b[kept]
+        m[i_s, i_s] = self.k_s - w**2 * np.eye(n_s) + 1j * w * self.c_s if w else self.k_s
+        sm = self.sm[act]
+        m[i_s, i_p] = sm.T
+        flex = (a_e * inv_d) @ a_e.T  # the retained modes' flexibility at the seats
+        m[i_p, ik] = z * a_k
+        m[i_p, i_s] = -z * sm
+        m[i_p, i_p] = np.eye(n_p) + z * (flex + r_pp)
+        rhs[i_p] = -z[:, 0] * ((a_e * inv_d) @ b[elim] + r_ph @ axis_force)
+        x = np.linalg.solve(m, rhs)
+        q_k, g = x[ik], x[i_p]
+        q_e = inv_d * (a_e.T @ g + b[elim])
+        return ph_e.T @ q_e + ph_k.T @ q_k + r_ph.T @ g + r_hh @ axis_force
+
+
+    def frequency_response(self, axis_force, residual, omegas_rad_s) -> np.ndarray:
+        """``solve`` at every circular frequency of ``omegas_rad_s`` (all > 0: every mode is
+        eliminated), in batches: (n_f, 5) complex axis motion."""
+        r_pp, r_ph, r_hh = residual
+        act = self.active
+        r_pp, r_ph = r_pp[np.ix_(act, act)], r_ph[act]
+        a, sm = self.a[act], self.sm[act]
+        n_s, n_p = self.k_s.shape[0], int(act.sum())
+        b = self.phi_h @ axis_force
+        out = []
+        omegas = np.asarray(omegas_rad_s, dtype=float)
+        assert np.all(omegas > 0.0)
+        for start in range(0, omegas.size, 16):
+            w = omegas[start : start + 16, None]
+            inv_d = 1.0 / (self.omega**2 - w**2 + 2j * w * self.xi * self.omega)  # (f, n_r)
+            z = (np.tile(np.diag(self.k_p), len(self.seats))[act] + 1j * w
+                 * np.tile(np.diag(self.c_p), len(self.seats))[act])[:, :, None]  # (f, n_p, 1)
+            m = np.zeros((w.size, n_s + n_p, n_s + n_p), dtype=complex)
+            m[:, :n_s, :n_s] = self.k_s - w[:, :, None] ** 2 * np.eye(n_s) + 1j * w[
+                :, :, None
+            ] * self.c_s
+            m[:, :n_s, n_s:] = sm.T
+            flex = (a * inv_d[:, None, :]) @ a.T  # (f, n_p, n_p)
+            m[:, n_s:, :n_s] = -z * sm
+            m[:, n_s:, n_s:] = np.eye(n_p) + z * (flex + r_pp)
+            rhs = np.zeros((w.size, n_s + n_p), dtype=complex)
+            rhs[:, n_s:] = -z[:, :, 0] * ((a * inv_d[:, None, :]) @ b + r_ph @ axis_force)
+            x = np.linalg.solve(m, rhs[:, :, None])[:, :, 0]
+            g = x[:, n_s:]
+            q = inv_d * (g @ a + b)
+            out.append(q @ self.phi_h + g @ r_ph + r_hh @ axis_force)
+        return np.concatenate(out)
+
+
+# ---------------------------------------------------------------------------------------------
+# 1. Static head response against the FE track
+# ---------------------------------------------------------------------------------------------
+STATIC_BASE = {"preset": "paper", "track": {"bays": 20}, "run": {"gravity_m_per_s2": 0.0}}
+POSITIONS = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
+LOADS = [(w, f) for w in POSITIONS for f in ("lateral", "vertical")]
+QUANTITIES = {"lateral": ("lateral_m", "roll_rad"), "vertical": ("vertical_m", "roll_rad")}
+CUTOFFS = {"paper's content": None, "3 kHz": 3000.0, "5 kHz": 5000.0, "10 kHz": 10000.0}
+
+
+def static_case(cutoff_hz):
+    case = resolve_case(STATIC_BASE)
+    if cutoff_hz is None:  # the paper's 60-bay content on 20 bays (tests/test_standard_preset.py)
+        case["rail"].update(modes_vertical=34, modes_lateral=34, modes_torsion=34)
+    else:
+        case["rail"]["max_frequency_hz"] = cutoff_hz
+    return case
+
+
+def _head_quantities(track: Track, axis_motion: np.ndarray) -> dict:
+    motion = track.t_head @ axis_motion
+    return {"lateral_m": motion[1], "vertical_m": motion[2], "roll_rad": axis_motion[2]}
+
+
+def _axis_force(track: Track, force: str) -> np.ndarray:
+    row, value = (1, 1.0e4) if force == "lateral" else (2, -1.0e5)
+    return track.t_head[row] * value
+
+
+def static_errors(tracks, fe, **residual_args) -> list:
+    """Relative errors (8,) against the FE track of every load and quantity."""
+    out = []
+    for w, f in LOADS:
+        tr = tracks[w]
+        res = _head_quantities(tr, tr.solve(_axis_force(tr, f), tr.residual(**residual_args)))
+        for q in QUANTITIES[f]:
+            out.append(res[q] / fe[(w, f)][q] - 1.0)
+    return out
+
+
+def static_tables() -> None:
+    fe_case = static_case(None)
+    fe = {(w, f): fe_head_response(fe_case, POSITIONS[w], f) for w, f in LOADS}
+    rows = []
+    for label, cut in CUTOFFS.items():
+        case = static_case(cut)
+        tracks = {w: Track(case, x) for w, x in POSITIONS.items()}
+        # the mixed system with R = 0 is railcyc's linear track (the tests' modal solution)
+        check = modal_head_responses(case, [(POSITIONS[w], f) for w, f in LOADS])
+        for (w, f), ref in zip(LOADS, check):
+            tr = tracks[w]
+            mine = _head_quantities(tr, tr.solve(_axis_force(tr, f), tr.residual("none")))
+            for q in QUANTITIES[f]:
+                assert abs(mine[q] / ref[q] - 1.0) < 1e-9, (label, w, f, q, mine[q], ref[q])
+        rows.append((label, case, tracks))
+
+    n_modes = {label: tracks["mid-span"].n_r for label, _, tracks in rows}
+    print("Static head response, relative error against the FE track (20 bays), per column:")
+    print("the modes alone and the modes + the whole R.")
+    print()
+    head = " | ".join(f"{lab} ({n_modes[lab]} modes): modes, + R" for lab in CUTOFFS)
+    print(f"| position, force | quantity | FE [mm or mrad] | {head} |")
+    print("|---|---|---|" + "---|" * len(CUTOFFS))
+    errs = {
+        lab: (static_errors(tr, fe, part="none"), static_errors(tr, fe, part="full"))
+        for lab, _, tr in rows
+    }
+    i = 0
+    for w, f in LOADS:
+        for q in QUANTITIES[f]:
+            cells = [f"{100 * errs[lab][0][i]:+.2f} %, {100 * errs[lab][1][i]:+.4f} %" for lab in
+                     CUTOFFS]
+            print(f"| {w}, {f} | {q} | {1e3 * fe[(w, f)][q]:.4f} | " + " | ".join(cells) + " |")
+            i += 1
+    print(flush=True)
+
+    # which part of R matters: the largest of the 8 errors
+    parts = [
+        ("none (modes alone)", {"part": "none"}),
+        ("the load point's own (R_hh)", {"part": "load"}),
+        ("every seat's own", {"part": "seats"}),
+        ("every seat's own + the load point's own", {"part": "seats+load"}),
+        ("+ cross terms within 0.3 m (load to its nearest seats)", {"radius_m": 0.3}),
+        ("+ cross terms within 1 bay", {"radius_m": 0.6}),
+        ("+ cross terms within 2 bays", {"radius_m": 1.2}),
+        ("+ cross terms within 3 bays", {"radius_m": 1.8}),
+        ("+ cross terms within 5 bays", {"radius_m": 3.0}),
+        ("whole R", {"part": "full"}),
+    ]
+    print("Largest of the 8 static errors with a part of R (cross terms: between seats, and")
+    print("between the load and the seats, up to that distance):")
+    print()
+    print("| R kept | " + " | ".join(CUTOFFS) + " |")
+    print("|---|" + "---|" * len(CUTOFFS))
+    for name, args in parts:
+        args = {"part": "full", **args}
+        cells = []
+        for _, _, tracks in rows:
+            e = static_errors(tracks, fe, **args)
+            cells.append(f"{100 * e[int(np.argmax(np.abs(e)))]:+.2f} %")
+        print(f"| {name} | " + " | ".join(cells) + " |")
+    print(flush=True)
+
+    # per direction: the cross terms of one direction cut at a radius, the others whole
+    print("Largest static error, paper's content, with one direction's R cross terms kept only")
+    print("within a radius (the other directions' R whole; each seat's own block always kept):")
+    print()
+    radii = (0.3, 0.6, 1.2, 1.8, 3.0, 4.2)
+    print("| direction cut | " + " | ".join(f"{r / BAY_M:g} bays" for r in radii) + " |")
+    print("|---|" + "---|" * len(radii))
+    _, _, tracks = rows[0]
+    all_dirs = ("vertical", "lateral", "torsion")
+    for d in all_dirs:
+        cells = []
+        for radius in radii:
+            e = _split_errors(tracks, fe, d, radius)
+            cells.append(f"{100 * e[int(np.argmax(np.abs(e)))]:+.2f} %")
+        print(f"| {d} | " + " | ".join(cells) + " |")
+    print(flush=True)
+
+
+def _split_errors(tracks, fe, direction, radius) -> list:
+    """Errors with R = the other directions whole + ``direction`` within ``radius``."""
+    others = [d for d in ("vertical", "lateral", "torsion") if d != direction]
+    out = []
+    for w, f in LOADS:
+        tr = tracks[w]
+        full = tr.residual("full", directions=others)
+        cut = tr.residual("full", radius_m=radius, directions=[direction])
+        res = tuple(a + b for a, b in zip(full, cut))
+        motion = _head_quantities(tr, tr.solve(_axis_force(tr, f), res))
+        for q in QUANTITIES[f]:
+            out.append(motion[q] / fe[(w, f)][q] - 1.0)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# 2. Receptance against Heckl
+# ---------------------------------------------------------------------------------------------
+RECEPTANCE_CUTOFFS = {"paper's 101 modes": None, "3 kHz": 3000.0, "5 kHz": 5000.0}
+
+
+def receptance_table() -> None:
+    heckl = heckl_receptance(F_ALL, [(0.3, 0.3), (0.0, 0.0)])
+    heckl = {"over a sleeper": heckl[:, 0], "mid-span": heckl[:, 1]}
+    band = F_BAND[(F_BAND >= 50.0) & (F_BAND <= 1600.0)]
+    in_band = np.isin(F_ALL, band)
+    print("Receptance against Heckl (half-track, 60 bays), in decades of the magnitude ratio:")
+    print("median over 50 Hz - 1.6 kHz; worst third-octave band mean (its centre)")
+    print()
+    print("| rail modes | position | median, modes | median, + R | worst band, modes |"
+          " worst band, + R |")
+    print("|---|---|---|---|---|---|")
+    for label, cut in RECEPTANCE_CUTOFFS.items():
+        rail = {} if cut is None else {"max_frequency_hz": cut}
+        case = resolve_case({"preset": "paper", "track": {"rails": 1}, "rail": rail})
+        ref = point_and_transfer_over_and_between_sleepers(case, F_ALL)
+        for where, x in (("over a sleeper", ref["x_sleeper_m"]), ("mid-span", ref["x_mid_span_m"])):
+            tr = Track(case, x)
+            force = tr.t_head[2]  # a unit vertical head force
+            key = "over_sleeper" if where == "over a sleeper" else "mid_span"
+            h = {"none": ref[key]}
+            h["full"] = tr.frequency_response(force, tr.residual("full"), 2.0 * math.pi * F_ALL)
+            h["full"] = h["full"] @ tr.t_head[2]
+            # R = 0 is railcyc's receptance (its cyclic solution), checked at a few frequencies
+            few = slice(None, None, 40)
+            mine = tr.frequency_response(force, tr.residual("none"), 2.0 * math.pi * F_ALL[few])
+            assert np.abs(mine @ tr.t_head[2] - ref[key][few]).max() < 1e-8 * np.abs(
+                ref[key]
+            ).max()
+            cells = []
+            for part in ("none", "full"):
+                err = np.abs(np.log10(np.abs(h[part] / heckl[where])))
+                cells.append(f"{np.median(err[in_band]):.4f}")
+            for part in ("none", "full"):
+                worst, centre = 0.0, 0.0
+                for lo, hi in third_octave_bands():
+                    sel = (F_ALL >= lo) & (F_ALL < hi)
+                    ratio = np.abs(h[part][sel]).mean() / np.abs(heckl[where][sel]).mean()
+                    if abs(math.log10(ratio)) > abs(worst):
+                        worst, centre = math.log10(ratio), math.sqrt(lo * hi)
+                cells.append(f"{worst:+.3f} ({centre:.0f} Hz)")
+            print(f"| {label} ({tr.n_r}) | {where} | " + " | ".join(cells) + " |", flush=True)
+    print()
+
+
+# ---------------------------------------------------------------------------------------------
+# 3. The structure of R
+# ---------------------------------------------------------------------------------------------
+def structure_tables() -> None:
+    print("R's cross terms between the seat at 0 and the seat j bays on, over its own (axis")
+    print("components: vertical w_z w_z, lateral w_y w_y, torsion psi_x psi_x; 20-bay ring):")
+    print()
+    js = (1, 2, 3, 5, 10)
+    print("| modes | direction | own R | " + " | ".join(f"j = {j}" for j in js) + " |")
+    print("|---|---|---|" + "---|" * len(js))
+    for label, cut in CUTOFFS.items():
+        model = build_model(static_case(cut))
+        x = (np.arange(0, 11) + 0.5) * BAY_M
+        r = residual_flexibility(model, x[:1], x)[0]  # (11, 5, 5)
+        for d, c in (("vertical", 1), ("lateral", 0), ("torsion", 2)):
+            own = r[0, c, c]
+            unit = "m/N" if c < 2 else "rad/(N m)"
+            cells = [f"{r[j, c, c] / own:+.3f}" for j in js]
+            print(f"| {label} | {d} | {own:.3g} {unit} | " + " | ".join(cells) + " |")
+    print(flush=True)
+
+    # the series stiffnesses and the internal state's rates
+    hertz = build_model(resolve_case({"preset": "paper"})).contact
+    load = 1.0e5  # the static wheel load (docs/paper-case.md)
+    k_hertz = 1.5 * hertz["hertz_constant_n_per_m1_5"] ** (2 / 3) * load ** (1 / 3)
+    step = 2.0e-5  # the paper preset's RK4 step
+    print("Series stiffnesses and the rates of the internal state (pad Kelvin-Voigt + R):")
+    print(f"(Hertz tangent stiffness at 100 kN: {k_hertz:.3g} N/m; RK4 on a real rate -lambda")
+    print(f"needs lambda h < 2.785, h = {step:g} s: lambda < {2.785 / step:.3g} 1/s)")
+    print()
+    print("| modes | R_zz at a seat's foot [m/N] | pad 3e8 N/m + R: R's share of the compliance"
+          " | R_zz at the head, mid-span | Hertz + R: R's share | fastest internal rate"
+          " [1/s] | its time constant [s] |")
+    print("|---|---|---|---|---|---|---|")
+    for label, cut in CUTOFFS.items():
+        case = static_case(cut)
+        tr = Track(case, POSITIONS["mid-span"])
+        r_pp, _, r_hh = tr.residual("full")
+        r_zz = r_pp[2, 2]
+        k_pz = tr.k_p[2, 2]
+        head_zz = (tr.t_head @ r_hh @ tr.t_head.T)[2, 2]
+        rate = internal_rates(tr, r_pp)
+        print(
+            f"| {label} | {r_zz:.3g} | {r_zz / (r_zz + 1 / k_pz):.3f} | {head_zz:.3g} | "
+            f"{head_zz / (head_zz + 1 / k_hertz):.3f} | {rate:.3g} | {1 / rate:.2g} |"
+        )
+    print(flush=True)
+
+
+def internal_rates(tr: Track, r_pp: np.ndarray) -> float:
+    """The fastest decay rate of the pad forces g with the rail and sleepers held: the pads
+    are Kelvin-Voigt, g = -K_p (u - S s) - C_p (u' - S s'), and u = A q + R g, so
+    C_p R g' + (I + K_p R) g = (forcing): rates of (I + K_p R) v = lambda C_p R v (the pad's
+    undamped components are algebraic: infinite eigenvalues)."""
+    n_p = r_pp.shape[0]
+    k = scipy.linalg.block_diag(*[tr.k_p] * (n_p // 6))
+    c = scipy.linalg.block_diag(*[tr.c_p] * (n_p // 6))
+    lam = scipy.linalg.eigvals(np.eye(n_p) + k @ r_pp, c @ r_pp)
+    finite = lam[np.isfinite(lam) & (np.abs(lam) < 1e14)]
+    return float(np.abs(finite).max())
+
+
+def closed_form_check() -> None:
+    """The closed-form ring flexibility against the modal sum of the ring's own modes (both
+    Timoshenko families) to a high cut-off: the difference is the tail beyond it."""
+    case = static_case(None)
+    model = build_model(case)
+    x = np.array([0.3, 0.9, 2.1, 6.0])
+    g = ring_flexibility(model.rail, model.length_m, x, x, ("vertical", "lateral", "torsion"))
+    print("Closed form against the ring's modal sum (both families), largest entry difference:")
+    for cut in (5.0e4, 2.0e5):
+        rail = RailSection(**dict(case["rail"], max_frequency_hz=cut, shear_family=True))
+        basis = rail_modal_basis(rail, model.length_m)
+        s = retained_flexibility(basis, x, x)
+        rel = np.abs(s - g).max() / np.abs(g).max()
+        print(f"  modes to {cut / 1e3:.0f} kHz ({basis.n_modes}): {rel:.2e} of the largest entry")
+    print(flush=True)
+
+
+if __name__ == "__main__":
+    t0 = time.perf_counter()
+    closed_form_check()
+    static_tables()
+    structure_tables()
+    receptance_table()
+    print(f"wall {time.perf_counter() - t0:.0f} s")
