@@ -53,7 +53,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from railcyc.case import resolve_case  # noqa: E402
 from railcyc.model import build_model  # noqa: E402
-from railcyc.modal import rail_modal_basis  # noqa: E402
+from railcyc.modal import (  # noqa: E402
+    bending_frequencies_rad_s,
+    bending_rotation_ratio,
+    rail_modal_basis,
+)
 from railcyc.rail import RailSection  # noqa: E402
 from railcyc.receptance import point_and_transfer_over_and_between_sleepers  # noqa: E402
 from test_receptance import F_ALL, F_BAND, heckl_receptance, third_octave_bands  # noqa: E402
@@ -125,12 +129,48 @@ def retained_flexibility(basis, xa, xb) -> np.ndarray:
     return np.einsum("arj,brk,r->abjk", pa[:, elastic], pb[:, elastic], 1.0 / w[elastic] ** 2)
 
 
-def residual_flexibility(model, xa, xb) -> np.ndarray:
+def shear_family_flexibility(rail: RailSection, length_m: float, xa, xb, n_max: int = 200000):
+    """(n_a, n_b, 5, 5): the part of ``ring_flexibility`` that the thickness-shear family of
+    the bending planes carries (harmonics 0..n_max; the rest is below 1e-4 of it), the modes
+    of docs/model.md section 2 with ``rail.shear_family``: a basis without that family never
+    holds it, whatever its cut-off."""
+    xa, xb = np.atleast_1d(xa), np.atleast_1d(xb)
+    d = np.subtract.outer(xa, xb) % length_m
+    values, inverse = np.unique(np.round(d, 12), return_inverse=True)
+    n = np.arange(1, n_max + 1)
+    k = 2.0 * math.pi * n / length_m
+    g = np.zeros((values.size, 5, 5))
+    for direction in ("vertical", "lateral"):
+        c = rail.bending_constants(direction)
+        beam = (c["bending_stiffness_n_m2"], c["shear_stiffness_n"])
+        beam += (c["mass_per_length_kg_per_m"], c["rotary_inertia_kg_m"])
+        _, omega = bending_frequencies_rad_s(k, *beam)
+        dr = bending_rotation_ratio(k, omega, *beam)
+        b2 = 2.0 / (length_m * (beam[2] + beam[3] * dr * dr)) / omega**2
+        cos, sin = np.cos(np.outer(values, k)), np.sin(np.outer(values, k))
+        w, rot = DIRECTION_COMPONENTS[direction]
+        sign = -1.0 if direction == "vertical" else 1.0
+        g[:, w, w] = cos @ b2
+        g[:, w, rot] = sign * (sin @ (b2 * dr))
+        g[:, rot, w] = -sign * (sin @ (b2 * dr))
+        g[:, rot, rot] = cos @ (b2 * dr * dr) + 1.0 / (beam[1] * length_m)  # + n = 0
+    return g[inverse.reshape(d.shape)]
+
+
+def residual_flexibility(model, xa, xb, shear_family: bool = True) -> np.ndarray:
     """R between the points (axis components): the exact ring minus the retained modes, in the
-    directions the basis has."""
+    directions the basis has; ``shear_family=False`` leaves out the thickness-shear family's
+    part (the bending modes' tail alone) when the basis has no shear family."""
     directions = sorted(set(model.basis.direction))
     g = ring_flexibility(model.rail, model.length_m, xa, xb, directions)
-    return g - retained_flexibility(model.basis, xa, xb)
+    r = g - retained_flexibility(model.basis, xa, xb)
+    if not shear_family and not model.rail.shear_family:
+        shear = shear_family_flexibility(model.rail, model.length_m, xa, xb)
+        mask = np.zeros(5, dtype=bool)
+        for d in set(directions) - {"torsion"}:
+            mask[list(DIRECTION_COMPONENTS[d])] = True
+        r -= shear * np.outer(mask, mask)
+    return r
 
 
 # ---------------------------------------------------------------------------------------------
@@ -191,6 +231,7 @@ class Track:
         # R between every pair of points on one rail (axis components), and their distances
         x_all = np.r_[x_seat, x_load_m]
         self.r_axis = residual_flexibility(model, x_all, x_all)  # (n_pts, n_pts, 5, 5)
+        self.r_axis_bending = residual_flexibility(model, x_all, x_all, shear_family=False)
         self.distance = _cyclic_distance(model, x_all, x_all)
         self.same_rail = np.equal.outer(
             np.r_[[r for r, *_ in seats], 0], np.r_[[r for r, *_ in seats], 0]
@@ -204,12 +245,15 @@ class Track:
         self.active = np.any(a != 0.0, axis=1) | np.any(sm != 0.0, axis=1)
         self.active |= np.any(full_r != 0.0, axis=1)
 
-    def residual(self, part: str = "full", radius_m: float = math.inf, directions=None):
+    def residual(
+        self, part: str = "full", radius_m: float = math.inf, directions=None, shear_family=True
+    ):
         """(R_pp (n_p, n_p), R_ph (n_p, 5), R_hh (5, 5)) of the chosen part of R.
 
         ``part``: "none", "load" (R_hh), "seats" (each seat's own block), "seats+load"
         (both, no cross terms), "full"; with "full", cross terms between points further apart
-        than ``radius_m`` are dropped; ``directions``: the directions whose R is kept (all)."""
+        than ``radius_m`` are dropped; ``directions``: the directions whose R is kept (all);
+        ``shear_family=False``: without the thickness-shear family's part."""
         n_pts = len(self.seats) + 1
         keep = np.zeros((n_pts, n_pts), dtype=bool)
         own = np.eye(n_pts, dtype=bool)
@@ -225,7 +269,7 @@ class Track:
         elif part != "none":
             raise ValueError(part)
         keep &= self.same_rail
-        r = self.r_axis * keep[:, :, None, None]
+        r = (self.r_axis if shear_family else self.r_axis_bending) * keep[:, :, None, None]
         if directions is not None:
             comps = [c for d in directions for c in DIRECTION_COMPONENTS[d]]
             mask = np.zeros(5, dtype=bool)
@@ -406,6 +450,8 @@ def static_tables() -> None:
         ("+ cross terms within 3 bays", {"radius_m": 1.8}),
         ("+ cross terms within 5 bays", {"radius_m": 3.0}),
         ("whole R", {"part": "full"}),
+        ("whole R without the thickness-shear family's part", {"shear_family": False}),
+        ("the same within 2 bays", {"shear_family": False, "radius_m": 1.2}),
     ]
     print("Largest of the 8 static errors with a part of R (cross terms: between seats, and")
     print("between the load and the seats, up to that distance):")
@@ -531,12 +577,13 @@ def structure_tables() -> None:
     k_hertz = 1.5 * hertz["hertz_constant_n_per_m1_5"] ** (2 / 3) * load ** (1 / 3)
     step = 2.0e-5  # the paper preset's RK4 step
     print("Series stiffnesses and the rates of the internal state (pad Kelvin-Voigt + R):")
-    print(f"(Hertz tangent stiffness at 100 kN: {k_hertz:.3g} N/m; RK4 on a real rate -lambda")
-    print(f"needs lambda h < 2.785, h = {step:g} s: lambda < {2.785 / step:.3g} 1/s)")
+    print(f"(pad 3e8 N/m vertical; Hertz tangent stiffness at 100 kN {k_hertz:.3g} N/m; RK4 on a")
+    print(f"real rate -lambda needs lambda h < 2.785, h = {step:g} s: lambda < {2.785 / step:.3g}")
+    print("1/s)")
     print()
-    print("| modes | R_zz at a seat's foot [m/N] | pad 3e8 N/m + R: R's share of the compliance"
-          " | R_zz at the head, mid-span | Hertz + R: R's share | fastest internal rate"
-          " [1/s] | its time constant [s] |")
+    print("| modes | R_zz at a seat [m/N] | pad + R: R's share (vertical) | Hertz + R: R's share"
+          " | rates u_x, u_y, u_z, own seat [1/s] | fastest, every seat coupled [1/s] |"
+          " the same without the shear family's part |")
     print("|---|---|---|---|---|---|---|")
     for label, cut in CUTOFFS.items():
         case = static_case(cut)
@@ -544,13 +591,26 @@ def structure_tables() -> None:
         r_pp, _, r_hh = tr.residual("full")
         r_zz = r_pp[2, 2]
         k_pz = tr.k_p[2, 2]
-        head_zz = (tr.t_head @ r_hh @ tr.t_head.T)[2, 2]
-        rate = internal_rates(tr, r_pp)
+        head_zz = (tr.t_head @ r_hh @ tr.t_head.T)[2, 2]  # the same as at a seat: R(x, x)
+        own = own_seat_rates(tr, r_pp[:6, :6])
+        fastest = internal_rates(tr, r_pp)
+        bending = internal_rates(tr, tr.residual("full", shear_family=False)[0])
         print(
-            f"| {label} | {r_zz:.3g} | {r_zz / (r_zz + 1 / k_pz):.3f} | {head_zz:.3g} | "
-            f"{head_zz / (head_zz + 1 / k_hertz):.3f} | {rate:.3g} | {1 / rate:.2g} |"
+            f"| {label} | {r_zz:.3g} | {r_zz / (r_zz + 1 / k_pz):.3f} | "
+            f"{head_zz / (head_zz + 1 / k_hertz):.3f} | "
+            + ", ".join(f"{own[c]:.2g}" for c in (0, 1, 2))
+            + f" | {fastest:.3g} | {bending:.3g} |"
         )
     print(flush=True)
+
+
+def _rates(tr: Track, r_pp: np.ndarray):
+    n_p = r_pp.shape[0]
+    k = scipy.linalg.block_diag(*[tr.k_p] * (n_p // 6))
+    c = scipy.linalg.block_diag(*[tr.c_p] * (n_p // 6))
+    lam, vec = scipy.linalg.eig(np.eye(n_p) + k @ r_pp, c @ r_pp)
+    finite = np.isfinite(lam) & (np.abs(lam) < 1e14)
+    return lam[finite].real, vec[:, finite]
 
 
 def internal_rates(tr: Track, r_pp: np.ndarray) -> float:
@@ -558,12 +618,15 @@ def internal_rates(tr: Track, r_pp: np.ndarray) -> float:
     are Kelvin-Voigt, g = -K_p (u - S s) - C_p (u' - S s'), and u = A q + R g, so
     C_p R g' + (I + K_p R) g = (forcing): rates of (I + K_p R) v = lambda C_p R v (the pad's
     undamped components are algebraic: infinite eigenvalues)."""
-    n_p = r_pp.shape[0]
-    k = scipy.linalg.block_diag(*[tr.k_p] * (n_p // 6))
-    c = scipy.linalg.block_diag(*[tr.c_p] * (n_p // 6))
-    lam = scipy.linalg.eigvals(np.eye(n_p) + k @ r_pp, c @ r_pp)
-    finite = lam[np.isfinite(lam) & (np.abs(lam) < 1e14)]
-    return float(np.abs(finite).max())
+    lam, _ = _rates(tr, r_pp)
+    return float(np.abs(lam).max())
+
+
+def own_seat_rates(tr: Track, r_own: np.ndarray) -> dict:
+    """The rates of one seat's pad with its own R alone, by the pad force component that
+    dominates each eigenvector (0 u_x, 1 u_y, 2 u_z)."""
+    lam, vec = _rates(tr, r_own)
+    return {int(np.argmax(np.abs(v))): abs(l) for l, v in zip(lam, vec.T)}
 
 
 def closed_form_check() -> None:
@@ -579,6 +642,14 @@ def closed_form_check() -> None:
         basis = rail_modal_basis(rail, model.length_m)
         s = retained_flexibility(basis, x, x)
         rel = np.abs(s - g).max() / np.abs(g).max()
+        print(f"  modes to {cut / 1e3:.0f} kHz ({basis.n_modes}): {rel:.2e} of the largest entry")
+    bending = g - shear_family_flexibility(model.rail, model.length_m, x, x)
+    print("The same for the bending modes alone against the closed form minus the shear family:")
+    for cut in (5.0e4, 2.0e5):
+        rail = RailSection(**dict(case["rail"], max_frequency_hz=cut, shear_family=False))
+        basis = rail_modal_basis(rail, model.length_m)
+        s = retained_flexibility(basis, x, x)
+        rel = np.abs(s - bending).max() / np.abs(bending).max()
         print(f"  modes to {cut / 1e3:.0f} kHz ({basis.n_modes}): {rel:.2e} of the largest entry")
     print(flush=True)
 
