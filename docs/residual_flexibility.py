@@ -1,8 +1,8 @@
 """A residual-flexibility (static) correction for the truncated rail modes, at every seat and at
-the load together: the tables of docs/validation.md, "A residual-flexibility correction instead
-of modes".
+the load together: the tables of docs/validation.md,
+"A residual-flexibility correction instead of modes".
 
-    nice python docs/residual_flexibility.py    # about a minute on one core
+    nice python docs/residual_flexibility.py    # under a minute on one core
 
 The rail of a ring keeps its modes up to a cut-off (rigid modes included); the modes left out
 answer a load at the seats and at the head almost statically, so they are represented by the
@@ -52,15 +52,16 @@ import scipy.linalg  # noqa: E402
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from railcyc.case import resolve_case  # noqa: E402
-from railcyc.model import build_model  # noqa: E402
 from railcyc.modal import (  # noqa: E402
     bending_frequencies_rad_s,
     bending_rotation_ratio,
     rail_modal_basis,
 )
+from railcyc.model import build_model  # noqa: E402
 from railcyc.rail import RailSection  # noqa: E402
 from railcyc.receptance import point_and_transfer_over_and_between_sleepers  # noqa: E402
 from test_receptance import F_ALL, F_BAND, heckl_receptance, third_octave_bands  # noqa: E402
+from test_ring_flexibility import DIRECTION_COMPONENTS, ring_flexibility  # noqa: E402
 from test_standard_preset import (  # noqa: E402
     _section_matrix,
     fe_head_response,
@@ -68,58 +69,11 @@ from test_standard_preset import (  # noqa: E402
 )
 
 BAY_M = 0.6
-# axis components (w_y, w_z, psi_x, psi_y, psi_z) of each direction
-DIRECTION_COMPONENTS = {"vertical": (1, 3), "lateral": (0, 4), "torsion": (2,)}
 
 
 # ---------------------------------------------------------------------------------------------
 # The residual flexibility
 # ---------------------------------------------------------------------------------------------
-def _bernoulli_sums(theta: np.ndarray) -> dict:
-    """sum over n >= 1 of cos(n t)/n^2, sin(n t)/n^3, cos(n t)/n^4 for t in [0, 2 pi)."""
-    t = np.mod(theta, 2.0 * math.pi)
-    p = math.pi
-    return {
-        "c2": p * p / 6.0 - p * t / 2.0 + t * t / 4.0,
-        "s3": p * p * t / 6.0 - p * t * t / 4.0 + t**3 / 12.0,
-        "c4": p**4 / 90.0 - p * p * t * t / 12.0 + p * t**3 / 12.0 - t**4 / 48.0,
-    }
-
-
-def ring_flexibility(rail: RailSection, length_m: float, xa, xb, directions) -> np.ndarray:
-    """(n_a, n_b, 5, 5): the static flexibility of the free ring without its rigid modes, axis
-    motion at xa per axis force (or moment) at xb, in ``COMPONENTS`` order.
-
-    Per harmonic k = 2 pi n / L the Timoshenko plane (W, Psi) has the static stiffness
-    [[kAG k^2, i k kAG], [-i k kAG, EI k^2 + kAG]] (for exp(i k x)), whose inverse is
-    [[1/(EI k^4) + 1/(kAG k^2), -i/(EI k^3)], [i/(EI k^3), 1/(EI k^2)]]; n = 0 keeps the uniform
-    shear rotation 1/kAG (W rigid, left out).  Torsion: 1/(GJ k^2).  G = (1/L) sum over n != 0
-    of exp(i k (x - x')) K^-1, summed in closed form."""
-    xa, xb = np.atleast_1d(xa), np.atleast_1d(xb)
-    theta = 2.0 * math.pi * np.subtract.outer(xa, xb) / length_m
-    s = _bernoulli_sums(theta)
-    scale = length_m / (2.0 * math.pi)
-    g = np.zeros(theta.shape + (5, 5))
-    for direction in directions:
-        if direction == "torsion":
-            gj = rail.shear_modulus * rail.torsion_constant_m4
-            g[..., 2, 2] = 2.0 * s["c2"] * scale**2 / (gj * length_m)
-            continue
-        c = rail.bending_constants(direction)
-        ei, kag = c["bending_stiffness_n_m2"], c["shear_stiffness_n"]
-        w, rot = DIRECTION_COMPONENTS[direction]
-        sign = -1.0 if direction == "vertical" else 1.0  # psi = sign * Psi (docs/model.md 2)
-        ww = 2.0 * (s["c4"] * scale**4 / ei + s["c2"] * scale**2 / kag) / length_m
-        # (1/L) sum_{n != 0} exp(i n t) (-i) / (EI k^3) = (2 / L) scale^3 S3 / EI
-        wpsi = 2.0 * s["s3"] * scale**3 / (ei * length_m)
-        psipsi = (2.0 * s["c2"] * scale**2 / ei + 1.0 / kag) / length_m
-        g[..., w, w] = ww
-        g[..., w, rot] = sign * wpsi
-        g[..., rot, w] = -sign * wpsi
-        g[..., rot, rot] = psipsi
-    return g
-
-
 def retained_flexibility(basis, xa, xb) -> np.ndarray:
     """(n_a, n_b, 5, 5): sum over the basis's elastic modes of Phi_r(xa) Phi_r(xb)^T / omega^2."""
     pa, _ = basis.shapes(xa)
@@ -327,7 +281,6 @@ class Track:
         q_e = inv_d * (a_e.T @ g + b[elim])
         return ph_e.T @ q_e + ph_k.T @ q_k + r_ph.T @ g + r_hh @ axis_force
 
-
     def frequency_response(self, axis_force, residual, omegas_rad_s) -> np.ndarray:
         """``solve`` at every circular frequency of ``omegas_rad_s`` (all > 0: every mode is
         eliminated), in batches: (n_f, 5) complex axis motion."""
@@ -343,12 +296,14 @@ class Track:
         for start in range(0, omegas.size, 16):
             w = omegas[start : start + 16, None]
             inv_d = 1.0 / (self.omega**2 - w**2 + 2j * w * self.xi * self.omega)  # (f, n_r)
-            z = (np.tile(np.diag(self.k_p), len(self.seats))[act] + 1j * w
-                 * np.tile(np.diag(self.c_p), len(self.seats))[act])[:, :, None]  # (f, n_p, 1)
+            z = (
+                np.tile(np.diag(self.k_p), len(self.seats))[act]
+                + 1j * w * np.tile(np.diag(self.c_p), len(self.seats))[act]
+            )[:, :, None]  # (f, n_p, 1)
             m = np.zeros((w.size, n_s + n_p, n_s + n_p), dtype=complex)
-            m[:, :n_s, :n_s] = self.k_s - w[:, :, None] ** 2 * np.eye(n_s) + 1j * w[
-                :, :, None
-            ] * self.c_s
+            m[:, :n_s, :n_s] = (
+                self.k_s - w[:, :, None] ** 2 * np.eye(n_s) + 1j * w[:, :, None] * self.c_s
+            )
             m[:, :n_s, n_s:] = sm.T
             flex = (a * inv_d[:, None, :]) @ a.T  # (f, n_p, n_p)
             m[:, n_s:, :n_s] = -z * sm
@@ -432,8 +387,9 @@ def static_tables() -> None:
     i = 0
     for w, f in LOADS:
         for q in QUANTITIES[f]:
-            cells = [f"{100 * errs[lab][0][i]:+.2f} %, {100 * errs[lab][1][i]:+.4f} %" for lab in
-                     CUTOFFS]
+            cells = [
+                f"{100 * errs[lab][0][i]:+.2f} %, {100 * errs[lab][1][i]:+.4f} %" for lab in CUTOFFS
+            ]
             print(f"| {w}, {f} | {q} | {1e3 * fe[(w, f)][q]:.4f} | " + " | ".join(cells) + " |")
             i += 1
     print(flush=True)
@@ -514,8 +470,10 @@ def receptance_table() -> None:
     print("Receptance against Heckl (half-track, 60 bays), in decades of the magnitude ratio:")
     print("median over 50 Hz - 1.6 kHz; worst third-octave band mean (its centre)")
     print()
-    print("| rail modes | position | median, modes | median, + R | worst band, modes |"
-          " worst band, + R |")
+    print(
+        "| rail modes | position | median: modes, + R, + R within 2 bays | worst band: modes |"
+        " + R | + R within 2 bays |"
+    )
     print("|---|---|---|---|---|---|")
     for label, cut in RECEPTANCE_CUTOFFS.items():
         rail = {} if cut is None else {"max_frequency_hz": cut}
@@ -528,17 +486,18 @@ def receptance_table() -> None:
             h = {"none": ref[key]}
             h["full"] = tr.frequency_response(force, tr.residual("full"), 2.0 * math.pi * F_ALL)
             h["full"] = h["full"] @ tr.t_head[2]
+            near = tr.residual("full", radius_m=2 * BAY_M)
+            h["near"] = tr.frequency_response(force, near, 2.0 * math.pi * F_ALL) @ tr.t_head[2]
             # R = 0 is railcyc's receptance (its cyclic solution), checked at a few frequencies
             few = slice(None, None, 40)
             mine = tr.frequency_response(force, tr.residual("none"), 2.0 * math.pi * F_ALL[few])
-            assert np.abs(mine @ tr.t_head[2] - ref[key][few]).max() < 1e-8 * np.abs(
-                ref[key]
-            ).max()
-            cells = []
-            for part in ("none", "full"):
+            assert np.abs(mine @ tr.t_head[2] - ref[key][few]).max() < 1e-8 * np.abs(ref[key]).max()
+            medians = []
+            for part in ("none", "full", "near"):
                 err = np.abs(np.log10(np.abs(h[part] / heckl[where])))
-                cells.append(f"{np.median(err[in_band]):.4f}")
-            for part in ("none", "full"):
+                medians.append(f"{np.median(err[in_band]):.4f}")
+            cells = [", ".join(medians)]
+            for part in ("none", "full", "near"):
                 worst, centre = 0.0, 0.0
                 for lo, hi in third_octave_bands():
                     sel = (F_ALL >= lo) & (F_ALL < hi)
@@ -581,9 +540,11 @@ def structure_tables() -> None:
     print(f"real rate -lambda needs lambda h < 2.785, h = {step:g} s: lambda < {2.785 / step:.3g}")
     print("1/s)")
     print()
-    print("| modes | R_zz at a seat [m/N] | pad + R: R's share (vertical) | Hertz + R: R's share"
-          " | rates u_x, u_y, u_z, own seat [1/s] | fastest, every seat coupled [1/s] |"
-          " the same without the shear family's part |")
+    print(
+        "| modes | R_zz at a seat [m/N] | pad + R: R's share (vertical) | Hertz + R: R's share"
+        " | rates u_x, u_y, u_z, own seat [1/s] | fastest, every seat coupled [1/s] |"
+        " the same without the shear family's part |"
+    )
     print("|---|---|---|---|---|---|---|")
     for label, cut in CUTOFFS.items():
         case = static_case(cut)
@@ -626,7 +587,7 @@ def own_seat_rates(tr: Track, r_own: np.ndarray) -> dict:
     """The rates of one seat's pad with its own R alone, by the pad force component that
     dominates each eigenvector (0 u_x, 1 u_y, 2 u_z)."""
     lam, vec = _rates(tr, r_own)
-    return {int(np.argmax(np.abs(v))): abs(l) for l, v in zip(lam, vec.T)}
+    return {int(np.argmax(np.abs(v))): abs(rate) for rate, v in zip(lam, vec.T)}
 
 
 def closed_form_check() -> None:
