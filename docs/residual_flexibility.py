@@ -27,7 +27,7 @@ point as a force on the rail axis).  The head's motion is Phi(x_h)^T q + R_hp g 
 With R = 0 this is railcyc's linear track (checked below to round-off).
 
 1. The static head response (tests/test_standard_preset.py) against the independent FE track,
-   for the paper's modal content and cut-offs of 3 to 20 kHz, with R in full, in parts, and
+   for the paper's modal content and cut-offs of 3 to 10 kHz, with R in full, in parts, and
    with its cross terms kept only up to a distance.
 2. The half-track's receptance (tests/test_receptance.py) against Heckl, R quasi-static.
 3. R's structure: its cross terms against the seat distance per direction, the pad + R and
@@ -158,9 +158,6 @@ class Track:
         n_sub = [s.n_q for s in model.sleepers]
         sub_offset = np.r_[0, np.cumsum(n_sub)]
         n_s = int(sub_offset[-1])
-        self.n = rails * n_r + n_s + n_p
-        self.i_s = rails * n_r
-        self.i_p = rails * n_r + n_s
         # the rail modes and the seats: A (n_p, rails n_r), S (n_p, n_s)
         a = np.zeros((n_p, rails * n_r))
         sm = np.zeros((n_p, n_s))
@@ -178,7 +175,6 @@ class Track:
         self.omega = np.tile(basis.omega_rad_s, rails)
         self.xi = np.tile(basis.damping_ratio, rails)
         # the head point on rail 0
-        self.x_load = float(x_load_m)
         phi_h, _ = basis.shapes([x_load_m])
         self.phi_h = np.zeros((rails * n_r, 5))
         self.phi_h[:n_r] = phi_h[0]
