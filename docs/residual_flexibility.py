@@ -437,6 +437,25 @@ def static_tables() -> None:
     print(flush=True)
 
 
+def sixty_bay_table() -> None:
+    """The paper's own 303 modes per rail on its 60 bays: the largest static error with R."""
+    case = resolve_case({"preset": "paper", "run": {"gravity_m_per_s2": 0.0}})
+    positions = {"over a sleeper": 30.5 * BAY_M, "mid-span": 30.0 * BAY_M}
+    fe = {(w, f): fe_head_response(case, positions[w], f) for w, f in LOADS}
+    tracks = {w: Track(case, x) for w, x in positions.items()}
+    print("The paper's 303 modes per rail on 60 bays, the largest of the 8 static errors:")
+    print()
+    print("| R kept | largest error |")
+    print("|---|---|")
+    rows = [("none (modes alone)", {"part": "none"})]
+    rows += [(f"cross terms within {r:g} m", {"radius_m": r}) for r in (0.6, 1.2, 1.8)]
+    rows += [("whole R", {})]
+    for name, args in rows:
+        e = static_errors(tracks, fe, **{"part": "full", **args})
+        print(f"| {name} | {100 * e[int(np.argmax(np.abs(e)))]:+.3f} % |")
+    print(flush=True)
+
+
 def _split_errors(tracks, fe, direction, radius) -> list:
     """Errors with R = the other directions whole + ``direction`` within ``radius``."""
     others = [d for d in ("vertical", "lateral", "torsion") if d != direction]
@@ -615,6 +634,7 @@ if __name__ == "__main__":
     t0 = time.perf_counter()
     closed_form_check()
     static_tables()
+    sixty_bay_table()
     structure_tables()
     receptance_table()
     print(f"wall {time.perf_counter() - t0:.0f} s")
