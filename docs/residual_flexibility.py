@@ -277,15 +277,27 @@ class Track:
         q_e = inv_d * (a_e.T @ g + b[elim])
         return ph_e.T @ q_e + ph_k.T @ q_k + r_ph.T @ g + r_hh @ axis_force
 
-    def frequency_response(self, axis_force, residual, omegas_rad_s) -> np.ndarray:
+    def frequency_response(
+        self, axis_force, residual, omegas_rad_s, equivalent_pad: bool = False
+    ) -> np.ndarray:
         """``solve`` at every circular frequency of ``omegas_rad_s`` (all > 0: every mode is
-        eliminated), in batches: (n_f, 5) complex axis motion."""
+        eliminated), in batches: (n_f, 5) complex axis motion.
+
+        ``equivalent_pad``: the pads in series with R_pp replaced by their first order in
+        omega, K_eff + i omega C_eff with K_eff = K_p (I + R K_p)^-1 and
+        C_eff = (I + K_p R)^-1 C_p (I + R K_p)^-1: no internal state (what a kernel would
+        step instead of the pad force's fast relaxation)."""
         r_pp, r_ph, r_hh = residual
         act = self.active
         r_pp, r_ph = r_pp[np.ix_(act, act)], r_ph[act]
         a, sm = self.a[act], self.sm[act]
         n_s, n_p = self.k_s.shape[0], int(act.sum())
         b = self.phi_h @ axis_force
+        k_pad = np.diag(np.tile(np.diag(self.k_p), len(self.seats))[act])
+        c_pad = np.diag(np.tile(np.diag(self.c_p), len(self.seats))[act])
+        right = np.linalg.inv(np.eye(n_p) + r_pp @ k_pad)
+        k_eff = k_pad @ right
+        c_eff = np.linalg.inv(np.eye(n_p) + k_pad @ r_pp) @ c_pad @ right
         out = []
         omegas = np.asarray(omegas_rad_s, dtype=float)
         assert np.all(omegas > 0.0)
@@ -302,10 +314,17 @@ class Track:
             )
             m[:, :n_s, n_s:] = sm.T
             flex = (a * inv_d[:, None, :]) @ a.T  # (f, n_p, n_p)
-            m[:, n_s:, :n_s] = -z * sm
-            m[:, n_s:, n_s:] = np.eye(n_p) + z * (flex + r_pp)
             rhs = np.zeros((w.size, n_s + n_p), dtype=complex)
-            rhs[:, n_s:] = -z[:, :, 0] * ((a * inv_d[:, None, :]) @ b + r_ph @ axis_force)
+            load = (a * inv_d[:, None, :]) @ b + r_ph @ axis_force  # (f, n_p)
+            if equivalent_pad:
+                y = k_eff + 1j * w[:, :, None] * c_eff  # (f, n_p, n_p)
+                m[:, n_s:, :n_s] = -y @ sm
+                m[:, n_s:, n_s:] = np.eye(n_p) + y @ flex
+                rhs[:, n_s:] = -(y @ load[:, :, None])[:, :, 0]
+            else:
+                m[:, n_s:, :n_s] = -z * sm
+                m[:, n_s:, n_s:] = np.eye(n_p) + z * (flex + r_pp)
+                rhs[:, n_s:] = -z[:, :, 0] * load
             x = np.linalg.solve(m, rhs[:, :, None])[:, :, 0]
             g = x[:, n_s:]
             q = inv_d * (g @ a + b)
@@ -483,13 +502,14 @@ def receptance_table() -> None:
     band = F_BAND[(F_BAND >= 50.0) & (F_BAND <= 1600.0)]
     in_band = np.isin(F_ALL, band)
     print("Receptance against Heckl (half-track, 60 bays), in decades of the magnitude ratio:")
-    print("median over 50 Hz - 1.6 kHz; worst third-octave band mean (its centre)")
+    print("median over 50 Hz - 1.6 kHz; worst third-octave band mean (its centre); the")
+    print("equivalent pad (no internal state) against + R over the grid: largest (where), median")
     print()
     print(
         "| rail modes | position | median: modes, + R, + R within 2 bays | worst band: modes |"
-        " + R | + R within 2 bays |"
+        " + R | + R within 2 bays | equivalent pad against + R |"
     )
-    print("|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|")
     for label, cut in RECEPTANCE_CUTOFFS.items():
         rail = {} if cut is None else {"max_frequency_hz": cut}
         case = resolve_case({"preset": "paper", "track": {"rails": 1}, "rail": rail})
@@ -503,6 +523,10 @@ def receptance_table() -> None:
             h["full"] = h["full"] @ tr.t_head[2]
             near = tr.residual("full", radius_m=2 * BAY_M)
             h["near"] = tr.frequency_response(force, near, 2.0 * math.pi * F_ALL) @ tr.t_head[2]
+            equivalent = tr.frequency_response(
+                force, tr.residual("full"), 2.0 * math.pi * F_ALL, equivalent_pad=True
+            )
+            deviation = np.abs(np.log10(np.abs(equivalent @ tr.t_head[2] / h["full"])))
             # R = 0 is railcyc's receptance (its cyclic solution), checked at a few frequencies
             few = slice(None, None, 40)
             mine = tr.frequency_response(force, tr.residual("none"), 2.0 * math.pi * F_ALL[few])
@@ -520,6 +544,8 @@ def receptance_table() -> None:
                     if abs(math.log10(ratio)) > abs(worst):
                         worst, centre = math.log10(ratio), math.sqrt(lo * hi)
                 cells.append(f"{worst:+.3f} ({centre:.0f} Hz)")
+            i = int(np.argmax(deviation))
+            cells.append(f"{deviation[i]:.4f} ({F_ALL[i]:.0f} Hz), {np.median(deviation):.4f}")
             print(f"| {label} ({tr.n_r}) | {where} | " + " | ".join(cells) + " |", flush=True)
     print()
 
