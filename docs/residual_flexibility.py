@@ -2,7 +2,7 @@
 the load together: the tables of docs/validation.md,
 "A residual-flexibility correction instead of modes".
 
-    nice python docs/residual_flexibility.py    # under a minute on one core
+    nice python docs/residual_flexibility.py    # about a minute on one core
 
 The rail of a ring keeps its modes up to a cut-off (rigid modes included); the modes left out
 answer a load at the seats and at the head almost statically, so they are represented by the
