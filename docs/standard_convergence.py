@@ -250,7 +250,7 @@ def static_table() -> None:
     paper = resolve_case({"preset": "paper", **base})
     paper["rail"].update(modes_vertical=34, modes_lateral=34, modes_torsion=34)
     standard = resolve_case(base)
-    cases = {"paper's content (34 modes)": paper, "standard (default)": standard}
+    cases = {"paper's content (35 modes)": paper, "standard (default)": standard}
     results = {
         name: modal_head_responses(c, [(where[w], f) for w, f in loads])
         for name, c in cases.items()
@@ -258,7 +258,7 @@ def static_table() -> None:
     fe = [fe_head_response(standard, where[w], f) for w, f in loads]
     # the paper's modes plus the static correction at the load point
     corrected = []
-    for (w, f), m in zip(loads, results["paper's content (34 modes)"]):
+    for (w, f), m in zip(loads, results["paper's content (35 modes)"]):
         head, roll, omega = residual_head_flexibility(paper, where[w], f, 200000.0)
         value = 1.0e4 if f == "lateral" else -1.0e5
         m = dict(m)

@@ -268,7 +268,8 @@ def test_standard_hanging_sleeper_extremes_change_below_0p3_percent_with_2x_and_
         more = hanging_sleeper_extremes({**track, "rail": {"modes_vertical": 2 * factor * n}})
         # the bar: 0.3 % of the static load, max and min (measured: 0.07-0.13 %)
         assert abs(more[0] - base[0]) < 3e-3 and abs(more[1] - base[1]) < 3e-3, (factor, more)
-    # the test can tell: the paper's content on this ring (34 modes) moves by more than 0.3 %
+    # the test can tell: the paper's content on this ring (modes_vertical = 34: 35 modes)
+    # moves by more than 0.3 %
     paper = {"preset": "paper", **track}
     coarse = hanging_sleeper_extremes({**paper, "rail": {"modes_vertical": 34}})
     finer = hanging_sleeper_extremes({**paper, "rail": {"modes_vertical": 68}})
