@@ -167,47 +167,35 @@ impl Fastsim {
         if normal_force_n <= 0.0 || a <= 0.0 || b <= 0.0 {
             return TangentialForces::default();
         }
-        let [c11, c22, c23] = coefficients;
-        let g = shear_modulus_pa;
         let elliptic = self.bound == TractionBound::Elliptic;
-        let setup = Setup {
-            xi,
-            eta,
-            phi: phi_per_m,
-            // Inverse flexibilities 1/L1, 1/L2, 1/L3 [N/m^3].
-            inv_l1: 3.0 * c11 * g / (8.0 * a),
-            inv_l2: 3.0 * c22 * g / (8.0 * a),
-            inv_l3: 4.0 * c23 * g / (PI * a * (a / b).sqrt()),
-            // mu times the peak of p_z.
-            mu_p_peak: friction_coefficient * normal_force_n / (PI * a * b)
-                * if elliptic { 1.5 } else { 2.0 },
+        let setup = Setup::new(
+            self,
             a,
             b,
-            inv_a2: 1.0 / (a * a),
-            dy: 2.0 * b / self.strips as f64,
-            strips: self.strips,
-            elements: self.elements,
-            speed: rolling_speed_m_per_s,
-        };
-        // Strips are independent: marching LANES of them side by side gives the processor
-        // independent dependency chains (and the compiler vector lanes) instead of one serial
-        // chain through sqrt and division. Results are bit-for-bit those of one strip at a time.
+            normal_force_n,
+            [xi, eta, phi_per_m],
+            shear_modulus_pa,
+            coefficients,
+            friction_coefficient,
+            rolling_speed_m_per_s,
+        );
+        // Strips are independent: all the strips of a block march side by side, a row of
+        // elements at a time, in vectors of W lanes, so the processor overlaps their dependency
+        // chains and the compiler fills vector registers. Each strip sees the same operations in
+        // the same order as alone, so the forces do not depend on the lanes or the instruction
+        // set (the sums over strips keep their order too).
         let mut total = [0.0; 3];
-        let full = self.strips / LANES * LANES;
-        for j0 in (0..full).step_by(LANES) {
-            if elliptic {
-                march::<LANES, true, S>(&setup, j0, &mut total, sink);
-            } else {
-                march::<LANES, false, S>(&setup, j0, &mut total, sink);
-            }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            unsafe { march_all_avx2(&setup, elliptic, &mut total, sink) };
+            return TangentialForces {
+                longitudinal_n: total[0],
+                lateral_n: total[1],
+                spin_moment_n_m: total[2],
+            };
         }
-        for j0 in full..self.strips {
-            if elliptic {
-                march::<1, true, S>(&setup, j0, &mut total, sink);
-            } else {
-                march::<1, false, S>(&setup, j0, &mut total, sink);
-            }
-        }
+        march_all(&setup, elliptic, &mut total, sink);
         TangentialForces {
             longitudinal_n: total[0],
             lateral_n: total[1],
@@ -260,8 +248,11 @@ impl ElementSink for NoSink {
     fn element(&mut self, _: &Element) {}
 }
 
-/// Strips marched together.
-const LANES: usize = 4;
+/// Lanes of one vector of strips: 4 f64 fill an AVX2 register (two SSE2 registers without it).
+const W: usize = 4;
+/// Vectors of strips in a block marched together (32 strips; more take further blocks).
+const BLOCK_VECTORS: usize = 8;
+const BLOCK: usize = W * BLOCK_VECTORS;
 
 /// Per-call constants of `Fastsim::forces`.
 struct Setup {
@@ -282,99 +273,202 @@ struct Setup {
     speed: f64,
 }
 
-/// March strips j0 .. j0 + L from the leading to the trailing edge and add their forces and
-/// moment, strip by strip in order, to `total` = [F_x, F_y, M_z]; with an active sink, hand it
-/// each element (lane by lane within an element row).
+impl Setup {
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn new(
+        grid: &Fastsim,
+        a: f64,
+        b: f64,
+        normal_force_n: f64,
+        [xi, eta, phi]: [f64; 3],
+        g: f64,
+        [c11, c22, c23]: [f64; 3],
+        friction_coefficient: f64,
+        speed: f64,
+    ) -> Self {
+        let peak = if grid.bound == TractionBound::Elliptic {
+            1.5
+        } else {
+            2.0
+        };
+        Setup {
+            xi,
+            eta,
+            phi,
+            // Inverse flexibilities 1/L1, 1/L2, 1/L3 [N/m^3].
+            inv_l1: 3.0 * c11 * g / (8.0 * a),
+            inv_l2: 3.0 * c22 * g / (8.0 * a),
+            inv_l3: 4.0 * c23 * g / (PI * a * (a / b).sqrt()),
+            // mu times the peak of p_z.
+            mu_p_peak: friction_coefficient * normal_force_n / (PI * a * b) * peak,
+            a,
+            b,
+            inv_a2: 1.0 / (a * a),
+            dy: 2.0 * b / grid.strips as f64,
+            strips: grid.strips,
+            elements: grid.elements,
+            speed,
+        }
+    }
+}
+
+/// Every strip, block by block, into `total` = [F_x, F_y, M_z].
 #[inline(always)]
-fn march<const L: usize, const ELLIPTIC: bool, S: ElementSink>(
+fn march_all<S: ElementSink>(s: &Setup, elliptic: bool, total: &mut [f64; 3], sink: &mut S) {
+    for j0 in (0..s.strips).step_by(BLOCK) {
+        let n = BLOCK.min(s.strips - j0);
+        if elliptic {
+            march::<true, S>(s, j0, n, total, sink);
+        } else {
+            march::<false, S>(s, j0, n, total, sink);
+        }
+    }
+}
+
+/// `march_all` compiled for AVX2: the same code, four lanes to a register.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn march_all_avx2<S: ElementSink>(s: &Setup, elliptic: bool, total: &mut [f64; 3], sink: &mut S) {
+    march_all(s, elliptic, total, sink)
+}
+
+/// March strips j0 .. j0 + n (n <= BLOCK) from the leading to the trailing edge, a row of
+/// elements at a time, and add their forces and moment, strip by strip in order, to `total` =
+/// [F_x, F_y, M_z]; with an active sink, hand it each element (row by row from the leading
+/// edge, strips in order within a row). Lanes past n are padding: zero width, zero traction.
+#[inline(always)]
+fn march<const ELLIPTIC: bool, S: ElementSink>(
     s: &Setup,
     j0: usize,
+    n: usize,
     total: &mut [f64; 3],
     sink: &mut S,
 ) {
-    debug_assert!(j0 + L <= s.strips);
+    debug_assert!(n <= BLOCK && j0 + n <= s.strips);
+    let nv = n.div_ceil(W).min(BLOCK_VECTORS);
     let n_x = s.elements as f64;
-    let mut y = [0.0; L];
-    let mut rem_y = [0.0; L];
-    let mut a_y = [0.0; L];
-    let mut dx = [0.0; L];
-    let mut s_x = [0.0; L];
-    for l in 0..L {
-        y[l] = -s.b + ((j0 + l) as f64 + 0.5) * s.dy;
-        let eta_y = y[l] / s.b;
-        rem_y[l] = (1.0 - eta_y * eta_y).max(0.0);
-        a_y[l] = s.a * rem_y[l].sqrt();
-        dx[l] = 2.0 * a_y[l] / n_x;
+    let zero = [[0.0; W]; BLOCK_VECTORS];
+    let (mut y, mut rem_y, mut a_y, mut dx, mut s_x) = (zero, zero, zero, zero, zero);
+    for k in 0..n {
+        let (v, l) = (k / W, k % W);
+        y[v][l] = -s.b + ((j0 + k) as f64 + 0.5) * s.dy;
+        let eta_y = y[v][l] / s.b;
+        rem_y[v][l] = (1.0 - eta_y * eta_y).max(0.0);
+        a_y[v][l] = s.a * rem_y[v][l].sqrt();
+        dx[v][l] = 2.0 * a_y[v][l] / n_x;
         // Longitudinal adhesion increment per unit length of travel (constant in a strip).
-        s_x[l] = s.xi * s.inv_l1 - s.phi * y[l] * s.inv_l3;
+        s_x[v][l] = s.xi * s.inv_l1 - s.phi * y[v][l] * s.inv_l3;
     }
     let s_y0 = s.eta * s.inv_l2;
     let s_yx = s.phi * s.inv_l3;
-    let mut p_x = [0.0; L];
-    let mut p_y = [0.0; L];
-    let mut sum_x = [0.0; L];
-    let mut sum_y = [0.0; L];
-    let mut sum_m = [0.0; L];
+    let (mut p_x, mut p_y) = (zero, zero);
+    let (mut sum_x, mut sum_y, mut sum_m) = (zero, zero, zero);
     let mut x_prev = a_y;
+    // One row of elements across the block: mid-points, predictors p*, the bound (squared).
+    let (mut x, mut px, mut py, mut rem, mut p2) = (zero, zero, zero, zero, zero);
+    let mu2 = s.mu_p_peak * s.mu_p_peak;
     for i in 0..s.elements {
         let offset = i as f64 + 0.5;
-        for l in 0..L {
-            // Element mid-point; the traction moves there from the previous mid-point (or
-            // from the leading edge), over h, with the spin term at the centre x_c.
-            let x = a_y[l] - offset * dx[l];
-            let h = x_prev[l] - x;
-            let x_c = 0.5 * (x_prev[l] + x);
-            let px = p_x[l] - h * s_x[l];
-            let py = p_y[l] - h * (s_y0 + s_yx * x_c);
-            // Traction bound at the same mid-point.
-            let rem = (rem_y[l] - x * x * s.inv_a2).max(0.0);
-            let bound = s.mu_p_peak * if ELLIPTIC { rem.sqrt() } else { rem };
-            let p2 = px * px + py * py;
-            // Slip where |p| > bound (then |p| > 0): back onto the bound, same direction.
-            let scale = if p2 > bound * bound {
-                bound / p2.sqrt()
-            } else {
-                1.0
-            };
-            let (px_pred, py_pred) = (px, py);
-            let (px, py) = (px * scale, py * scale);
-            if S::ACTIVE {
-                // slip displacement over h, L (p - p*); with the traction's mean over the
-                // interval the work telescopes (see `Element`)
-                let (l1, l2) = (1.0 / s.inv_l1, 1.0 / s.inv_l2);
-                let (gx, gy) = (l1 * (px - px_pred), l2 * (py - py_pred));
-                let mut work = 0.5 * ((px + p_x[l]) * gx + (py + p_y[l]) * gy).abs();
-                if i + 1 == s.elements {
-                    // the last half element: the traction relaxes to the zero bound at -a(y)
-                    let h_e = x + a_y[l];
-                    let qx = px - h_e * s_x[l];
-                    let qy = py - h_e * (s_y0 + s_yx * 0.5 * (x - a_y[l]));
-                    work += 0.5 * (px * l1 * qx + py * l2 * qy).abs();
-                }
-                let per_h = if h > 0.0 { s.speed / h } else { 0.0 };
-                let per_dx = if dx[l] > 0.0 { s.speed / dx[l] } else { 0.0 };
-                sink.element(&Element {
-                    x_m: x,
-                    y_m: y[l],
-                    area_m2: dx[l] * s.dy,
-                    traction_pa: [px, py],
-                    slip_m_per_s: [gx * per_h, gy * per_h],
-                    frictional_power_w_per_m2: work * per_dx,
-                });
+        let mut slips = false;
+        for v in 0..nv {
+            for l in 0..W {
+                // Element mid-point; the traction moves there from the previous mid-point (or
+                // from the leading edge), over h, with the spin term at the centre x_c.
+                let x = &mut x[v][l];
+                *x = a_y[v][l] - offset * dx[v][l];
+                let h = x_prev[v][l] - *x;
+                let x_c = 0.5 * (x_prev[v][l] + *x);
+                px[v][l] = p_x[v][l] - h * s_x[v][l];
+                py[v][l] = p_y[v][l] - h * (s_y0 + s_yx * x_c);
+                // Traction bound at the same mid-point (a compare and a select, not max's
+                // NaN rules: NaN there gives 0 either way).
+                let r = rem_y[v][l] - *x * *x * s.inv_a2;
+                rem[v][l] = if r > 0.0 { r } else { 0.0 };
+                p2[v][l] = px[v][l] * px[v][l] + py[v][l] * py[v][l];
+                // |p| > bound, squared: mu^2 p_z^2 needs no square root for either bound
+                let bound2 = if ELLIPTIC {
+                    mu2 * rem[v][l]
+                } else {
+                    let bound = s.mu_p_peak * rem[v][l];
+                    bound * bound
+                };
+                slips |= p2[v][l] > bound2;
             }
-            p_x[l] = px;
-            p_y[l] = py;
-            sum_x[l] += px;
-            sum_y[l] += py;
-            sum_m[l] += x * py - y[l] * px;
-            x_prev[l] = x;
+        }
+        // Slip where |p| > bound (then |p| > 0): back onto the bound, same direction. The
+        // square roots and divisions only for a row where some strip slips (none in the
+        // adhesion zone); a select keeps the adhering lanes at 1. A loop of its own, so the
+        // compiler does not turn the test into computing them always.
+        let mut scale = [[1.0; W]; BLOCK_VECTORS];
+        if slips {
+            for v in 0..nv {
+                for l in 0..W {
+                    let rem = rem[v][l];
+                    let bound = s.mu_p_peak * if ELLIPTIC { rem.sqrt() } else { rem };
+                    let back = bound / p2[v][l].sqrt();
+                    let slip = if ELLIPTIC {
+                        p2[v][l] > mu2 * rem
+                    } else {
+                        p2[v][l] > bound * bound
+                    };
+                    scale[v][l] = if slip { back } else { 1.0 };
+                }
+            }
+        }
+        for v in 0..nv {
+            let (x, px, py, scale) = (x[v], px[v], py[v], scale[v]);
+            let mut qx = [0.0; W];
+            let mut qy = [0.0; W];
+            for l in 0..W {
+                qx[l] = px[l] * scale[l];
+                qy[l] = py[l] * scale[l];
+            }
+            if S::ACTIVE {
+                for l in 0..W.min(n - v * W) {
+                    let (px_pred, py_pred, px, py) = (px[l], py[l], qx[l], qy[l]);
+                    let (x, y, a_y, dx) = (x[l], y[v][l], a_y[v][l], dx[v][l]);
+                    let h = x_prev[v][l] - x;
+                    // slip displacement over h, L (p - p*); with the traction's mean over the
+                    // interval the work telescopes (see `Element`)
+                    let (l1, l2) = (1.0 / s.inv_l1, 1.0 / s.inv_l2);
+                    let (gx, gy) = (l1 * (px - px_pred), l2 * (py - py_pred));
+                    let mut work = 0.5 * ((px + p_x[v][l]) * gx + (py + p_y[v][l]) * gy).abs();
+                    if i + 1 == s.elements {
+                        // the last half element: the traction relaxes to the zero bound at -a(y)
+                        let h_e = x + a_y;
+                        let qx = px - h_e * s_x[v][l];
+                        let qy = py - h_e * (s_y0 + s_yx * 0.5 * (x - a_y));
+                        work += 0.5 * (px * l1 * qx + py * l2 * qy).abs();
+                    }
+                    let per_h = if h > 0.0 { s.speed / h } else { 0.0 };
+                    let per_dx = if dx > 0.0 { s.speed / dx } else { 0.0 };
+                    sink.element(&Element {
+                        x_m: x,
+                        y_m: y,
+                        area_m2: dx * s.dy,
+                        traction_pa: [px, py],
+                        slip_m_per_s: [gx * per_h, gy * per_h],
+                        frictional_power_w_per_m2: work * per_dx,
+                    });
+                }
+            }
+            for l in 0..W {
+                p_x[v][l] = qx[l];
+                p_y[v][l] = qy[l];
+                sum_x[v][l] += qx[l];
+                sum_y[v][l] += qy[l];
+                sum_m[v][l] += x[l] * qy[l] - y[v][l] * qx[l];
+                x_prev[v][l] = x[l];
+            }
         }
     }
-    for l in 0..L {
-        let d_area = dx[l] * s.dy;
-        total[0] += sum_x[l] * d_area;
-        total[1] += sum_y[l] * d_area;
-        total[2] += sum_m[l] * d_area;
+    for k in 0..n {
+        let (v, l) = (k / W, k % W);
+        let d_area = dx[v][l] * s.dy;
+        total[0] += sum_x[v][l] * d_area;
+        total[1] += sum_y[v][l] * d_area;
+        total[2] += sum_m[v][l] * d_area;
     }
 }
 
@@ -425,50 +519,106 @@ mod tests {
         assert_eq!(f.bound(), TractionBound::Elliptic);
     }
 
-    #[test]
-    fn strips_marched_side_by_side_match_one_at_a_time() {
-        // The lanes only reorder independent work: results must agree to the last bit, for a
-        // strip count that leaves a remainder (23 = 5 * 4 + 3).
+    /// FASTSIM on the same grid written plainly from the module docs, one strip and one
+    /// element at a time, with its own flexibilities and traction bound: [F_x, F_y, M_z].
+    fn reference(
+        strips: usize,
+        elements: usize,
+        bound: TractionBound,
+        creep: [f64; 3],
+    ) -> [f64; 3] {
+        let [xi, eta, phi] = creep;
         let c = coefficients();
+        let l1 = 8.0 * A / (3.0 * c[0] * G);
+        let l2 = 8.0 * A / (3.0 * c[1] * G);
+        let l3 = PI * A * (A / B).sqrt() / (4.0 * c[2] * G);
+        let dy = 2.0 * B / strips as f64;
+        let mut f = [0.0; 3];
+        for j in 0..strips {
+            let y = -B + (j as f64 + 0.5) * dy;
+            let a_y = A * (1.0 - (y / B).powi(2)).max(0.0).sqrt();
+            let dx = 2.0 * a_y / elements as f64;
+            let (mut px, mut py, mut x_prev) = (0.0, 0.0, a_y);
+            for i in 0..elements {
+                let x = a_y - (i as f64 + 0.5) * dx;
+                let h = x_prev - x;
+                px -= h * (xi / l1 - phi * y / l3);
+                py -= h * (eta / l2 + phi * 0.5 * (x + x_prev) / l3);
+                let shape = (1.0 - (x / A).powi(2) - (y / B).powi(2)).max(0.0);
+                let p_z = match bound {
+                    TractionBound::Parabolic => 2.0 * N / (PI * A * B) * shape,
+                    TractionBound::Elliptic => 1.5 * N / (PI * A * B) * shape.sqrt(),
+                };
+                let p = px.hypot(py);
+                if p > MU * p_z {
+                    (px, py) = (px * MU * p_z / p, py * MU * p_z / p);
+                }
+                f[0] += px * dx * dy;
+                f[1] += py * dx * dy;
+                f[2] += (x * py - y * px) * dx * dy;
+                x_prev = x;
+            }
+        }
+        f
+    }
+
+    #[test]
+    fn the_vectorised_march_is_the_plain_scalar_march() {
+        // Strip counts that fill no vector, part of one, one block and a remainder (20 =
+        // 5 * 4, 23 = 5 * 4 + 3), two and three blocks of 32; adhesion, partial slip, full
+        // slip, spin alone. The reference does the same arithmetic in another order (divisions
+        // instead of inverse flexibilities, hypot, sums in a different order), so the two
+        // differ by round-off only: the projection onto the bound is non-expansive, so a few
+        // ulps (2e-16) per element add up at most linearly, 400 elements * 2e-16 * |p|_max
+        // dA ~ 1e-13 of mu N on these grids. 1e-12 of mu N (times a for M_z) leaves a margin
+        // and fails any real change of the discretisation (those are >= 1e-6, e.g. moving the
+        // bound half an element).
+        let tol = 1e-12 * MU * N;
         for bound in BOUNDS {
-            let fastsim = Fastsim::new(23, 9, bound).unwrap();
-            let lanes = fastsim.forces(A, B, N, 1e-3, 5e-4, 0.3, G, c, MU);
-            let setup = Setup {
-                xi: 1e-3,
-                eta: 5e-4,
-                phi: 0.3,
-                inv_l1: 3.0 * c[0] * G / (8.0 * A),
-                inv_l2: 3.0 * c[1] * G / (8.0 * A),
-                inv_l3: 4.0 * c[2] * G / (PI * A * (A / B).sqrt()),
-                mu_p_peak: MU * N / (PI * A * B)
-                    * if bound == TractionBound::Elliptic {
-                        1.5
-                    } else {
-                        2.0
-                    },
-                a: A,
-                b: B,
-                inv_a2: 1.0 / (A * A),
-                dy: 2.0 * B / 23.0,
-                strips: 23,
-                elements: 9,
-                speed: 0.0,
-            };
-            let mut total = [0.0; 3];
-            for j in 0..23 {
-                match bound {
-                    TractionBound::Elliptic => {
-                        march::<1, true, NoSink>(&setup, j, &mut total, &mut NoSink)
-                    }
-                    TractionBound::Parabolic => {
-                        march::<1, false, NoSink>(&setup, j, &mut total, &mut NoSink)
+            for (strips, elements) in [(1, 1), (3, 7), (20, 20), (23, 9), (40, 12), (70, 5)] {
+                let grid = Fastsim::new(strips, elements, bound).unwrap();
+                for creep in [
+                    [1e-5, -2e-5, 0.01],
+                    [1e-3, 5e-4, 0.3],
+                    [0.05, 0.02, 1.0],
+                    [0.0, 0.0, 2.0],
+                ] {
+                    let f =
+                        grid.forces(A, B, N, creep[0], creep[1], creep[2], G, coefficients(), MU);
+                    let r = reference(strips, elements, bound, creep);
+                    let got = [f.longitudinal_n, f.lateral_n, f.spin_moment_n_m];
+                    for (k, scale) in [(0, 1.0), (1, 1.0), (2, A)] {
+                        assert!(
+                            (got[k] - r[k]).abs() <= tol * scale,
+                            "{bound:?} {strips} x {elements} {creep:?}: {got:?} vs {r:?}"
+                        );
                     }
                 }
             }
-            assert_eq!(
-                [lanes.longitudinal_n, lanes.lateral_n, lanes.spin_moment_n_m],
-                total
-            );
+        }
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_march_is_the_portable_march_to_the_bit() {
+        // One source, two instruction sets: the same IEEE operations in the same order per
+        // strip and the same order of the sums, so the results must agree to the last bit.
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        for bound in BOUNDS {
+            for strips in [3, 20, 23, 40] {
+                let grid = Fastsim::new(strips, 9, bound).unwrap();
+                let elliptic = bound == TractionBound::Elliptic;
+                for creep in [[1e-5, -2e-5, 0.01], [1e-3, 5e-4, 0.3], [0.05, 0.02, 1.0]] {
+                    let s = Setup::new(&grid, A, B, N, creep, G, coefficients(), MU, 0.0);
+                    let (mut portable, mut avx2) = ([0.0; 3], [0.0; 3]);
+                    march_all(&s, elliptic, &mut portable, &mut NoSink);
+                    // SAFETY: AVX2 is there, checked above.
+                    unsafe { march_all_avx2(&s, elliptic, &mut avx2, &mut NoSink) };
+                    assert_eq!(portable, avx2, "{bound:?} {strips} {creep:?}");
+                }
+            }
         }
     }
 
@@ -813,22 +963,31 @@ mod tests {
         use std::hint::black_box;
         use std::time::Instant;
         let c = coefficients();
-        for bound in BOUNDS {
-            let f = Fastsim::new(20, 20, bound).unwrap();
-            let calls = 200_000;
-            let mut sum = 0.0;
-            let start = Instant::now();
-            for k in 0..calls {
-                // Creepages sweep from adhesion to mid-saturation (k-dependent, not hoisted).
-                let s = (k % 100) as f64 * 1e-5;
-                let r = black_box(&f).forces(black_box(A), B, N, s, 0.5 * s, 0.3, G, c, MU);
-                sum += r.longitudinal_n + r.lateral_n + r.spin_moment_n_m;
+        // Creepages sweep (k-dependent, not hoisted) over deep adhesion, |F| up to 0.5 % of mu N
+        // (the paper case's regime: F_x ~ 100 N of mu N = 30 kN), and from adhesion to
+        // mid-saturation with spin.
+        for (regime, top) in [("adhesion", 1e-7), ("to mid-saturation", 1e-5)] {
+            for bound in BOUNDS {
+                let f = Fastsim::new(20, 20, bound).unwrap();
+                // Best of 400 batches of 1000 calls: the machine may be shared, the fastest
+                // batch is the one nobody interrupted.
+                let mut sum = 0.0;
+                let mut per_call = f64::INFINITY;
+                for _ in 0..400 {
+                    let start = Instant::now();
+                    for k in 0..1000 {
+                        let s = (k % 100) as f64 * top;
+                        let phi = 300.0 * s;
+                        let r = black_box(&f).forces(black_box(A), B, N, s, 0.5 * s, phi, G, c, MU);
+                        sum += r.longitudinal_n + r.lateral_n + r.spin_moment_n_m;
+                    }
+                    per_call = per_call.min(start.elapsed().as_secs_f64() / 1000.0);
+                }
+                println!(
+                    "FASTSIM 20 x 20 {bound:?}, {regime}: {:.3} us per call (checksum {sum:.3e})",
+                    per_call * 1e6
+                );
             }
-            let per_call = start.elapsed().as_secs_f64() / calls as f64;
-            println!(
-                "FASTSIM 20 x 20 {bound:?}: {:.2} us per call (checksum {sum:.3e})",
-                per_call * 1e6
-            );
         }
     }
 }
