@@ -195,7 +195,7 @@ impl Fastsim {
                 spin_moment_n_m: total[2],
             };
         }
-        march_all(&setup, elliptic, &mut total, sink);
+        march_all::<4, S>(&setup, elliptic, &mut total, sink);
         TangentialForces {
             longitudinal_n: total[0],
             lateral_n: total[1],
@@ -248,11 +248,9 @@ impl ElementSink for NoSink {
     fn element(&mut self, _: &Element) {}
 }
 
-/// Lanes of one vector of strips: 4 f64 fill an AVX2 register (two SSE2 registers without it).
-const W: usize = 4;
-/// Vectors of strips in a block marched together (32 strips; more take further blocks).
-const BLOCK_VECTORS: usize = 8;
-const BLOCK: usize = W * BLOCK_VECTORS;
+/// Strips in a block marched together (more take further blocks); a whole number of vectors
+/// of every width used.
+const BLOCK: usize = 32;
 
 /// Per-call constants of `Fastsim::forces`.
 struct Setup {
@@ -313,15 +311,20 @@ impl Setup {
     }
 }
 
-/// Every strip, block by block, into `total` = [F_x, F_y, M_z].
+/// Every strip, block by block, into `total` = [F_x, F_y, M_z], in vectors of W lanes.
 #[inline(always)]
-fn march_all<S: ElementSink>(s: &Setup, elliptic: bool, total: &mut [f64; 3], sink: &mut S) {
+fn march_all<const W: usize, S: ElementSink>(
+    s: &Setup,
+    elliptic: bool,
+    total: &mut [f64; 3],
+    sink: &mut S,
+) {
     for j0 in (0..s.strips).step_by(BLOCK) {
         let n = BLOCK.min(s.strips - j0);
         if elliptic {
-            march::<true, S>(s, j0, n, total, sink);
+            march::<W, true, S>(s, j0, n, total, sink);
         } else {
-            march::<false, S>(s, j0, n, total, sink);
+            march::<W, false, S>(s, j0, n, total, sink);
         }
     }
 }
@@ -330,145 +333,149 @@ fn march_all<S: ElementSink>(s: &Setup, elliptic: bool, total: &mut [f64; 3], si
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn march_all_avx2<S: ElementSink>(s: &Setup, elliptic: bool, total: &mut [f64; 3], sink: &mut S) {
-    march_all(s, elliptic, total, sink)
+    march_all::<4, S>(s, elliptic, total, sink)
 }
 
 /// March strips j0 .. j0 + n (n <= BLOCK) from the leading to the trailing edge, a row of
-/// elements at a time, and add their forces and moment, strip by strip in order, to `total` =
-/// [F_x, F_y, M_z]; with an active sink, hand it each element (row by row from the leading
-/// edge, strips in order within a row). Lanes past n are padding: zero width, zero traction.
+/// elements at a time in vectors of W strips, and add their forces and moment, strip by strip
+/// in order, to `total` = [F_x, F_y, M_z]; with an active sink, hand it each element (row by
+/// row from the leading edge, strips in order within a row). Lanes past n are padding: their
+/// centre line lies beyond b, so a(y) = 0, dx = 0 and their traction stays zero.
 #[inline(always)]
-fn march<const ELLIPTIC: bool, S: ElementSink>(
+fn march<const W: usize, const ELLIPTIC: bool, S: ElementSink>(
     s: &Setup,
     j0: usize,
     n: usize,
     total: &mut [f64; 3],
     sink: &mut S,
 ) {
-    debug_assert!(n <= BLOCK && j0 + n <= s.strips);
-    let nv = n.div_ceil(W).min(BLOCK_VECTORS);
+    debug_assert!(n <= BLOCK && j0 + n <= s.strips && BLOCK % W == 0);
+    let nv = n.div_ceil(W).min(BLOCK / W);
     let n_x = s.elements as f64;
-    let zero = [[0.0; W]; BLOCK_VECTORS];
+    let zero = [0.0; BLOCK];
     let (mut y, mut rem_y, mut a_y, mut dx, mut s_x) = (zero, zero, zero, zero, zero);
-    for k in 0..n {
-        let (v, l) = (k / W, k % W);
-        y[v][l] = -s.b + ((j0 + k) as f64 + 0.5) * s.dy;
-        let eta_y = y[v][l] / s.b;
-        rem_y[v][l] = (1.0 - eta_y * eta_y).max(0.0);
-        a_y[v][l] = s.a * rem_y[v][l].sqrt();
-        dx[v][l] = 2.0 * a_y[v][l] / n_x;
-        // Longitudinal adhesion increment per unit length of travel (constant in a strip).
-        s_x[v][l] = s.xi * s.inv_l1 - s.phi * y[v][l] * s.inv_l3;
+    for v in 0..nv {
+        for l in 0..W {
+            let k = v * W + l;
+            y[k] = -s.b + ((j0 + k) as f64 + 0.5) * s.dy;
+            let eta_y = y[k] / s.b;
+            rem_y[k] = (1.0 - eta_y * eta_y).max(0.0);
+            a_y[k] = s.a * rem_y[k].sqrt();
+            dx[k] = 2.0 * a_y[k] / n_x;
+            // Longitudinal adhesion increment per unit length of travel (constant in a strip).
+            s_x[k] = s.xi * s.inv_l1 - s.phi * y[k] * s.inv_l3;
+        }
     }
     let s_y0 = s.eta * s.inv_l2;
     let s_yx = s.phi * s.inv_l3;
+    let mu2 = s.mu_p_peak * s.mu_p_peak;
+    // p_x, p_y: the traction at the last element marched, x_prev its mid-point.
     let (mut p_x, mut p_y) = (zero, zero);
     let (mut sum_x, mut sum_y, mut sum_m) = (zero, zero, zero);
     let mut x_prev = a_y;
-    // One row of elements across the block: mid-points, predictors p*, the bound (squared).
-    let (mut x, mut px, mut py, mut rem, mut p2) = (zero, zero, zero, zero, zero);
-    let mu2 = s.mu_p_peak * s.mu_p_peak;
+    // The row in hand: what is left of p_z, |p*|^2, and for an active sink the predictors,
+    // the traction before and the step h.
+    let (mut rem, mut p2) = (zero, zero);
+    let (mut pred_x, mut pred_y, mut before_x, mut before_y, mut step) =
+        (zero, zero, zero, zero, zero);
     for i in 0..s.elements {
         let offset = i as f64 + 0.5;
         let mut slips = false;
         for v in 0..nv {
             for l in 0..W {
+                let k = v * W + l;
+                // The previous element's traction joins the sums here, a row late: the same
+                // terms in the same order, and no pass of its own over the row.
+                sum_x[k] += p_x[k];
+                sum_y[k] += p_y[k];
+                sum_m[k] += x_prev[k] * p_y[k] - y[k] * p_x[k];
                 // Element mid-point; the traction moves there from the previous mid-point (or
                 // from the leading edge), over h, with the spin term at the centre x_c.
-                let x = &mut x[v][l];
-                *x = a_y[v][l] - offset * dx[v][l];
-                let h = x_prev[v][l] - *x;
-                let x_c = 0.5 * (x_prev[v][l] + *x);
-                px[v][l] = p_x[v][l] - h * s_x[v][l];
-                py[v][l] = p_y[v][l] - h * (s_y0 + s_yx * x_c);
+                let x = a_y[k] - offset * dx[k];
+                let h = x_prev[k] - x;
+                let x_c = 0.5 * (x_prev[k] + x);
+                let px = p_x[k] - h * s_x[k];
+                let py = p_y[k] - h * (s_y0 + s_yx * x_c);
                 // Traction bound at the same mid-point (a compare and a select, not max's
                 // NaN rules: NaN there gives 0 either way).
-                let r = rem_y[v][l] - *x * *x * s.inv_a2;
-                rem[v][l] = if r > 0.0 { r } else { 0.0 };
-                p2[v][l] = px[v][l] * px[v][l] + py[v][l] * py[v][l];
-                // |p| > bound, squared: mu^2 p_z^2 needs no square root for either bound
-                let bound2 = if ELLIPTIC {
-                    mu2 * rem[v][l]
-                } else {
-                    let bound = s.mu_p_peak * rem[v][l];
-                    bound * bound
-                };
-                slips |= p2[v][l] > bound2;
+                let r = rem_y[k] - x * x * s.inv_a2;
+                rem[k] = if r > 0.0 { r } else { 0.0 };
+                p2[k] = px * px + py * py;
+                slips |= p2[k] > bound_squared::<ELLIPTIC>(s.mu_p_peak, mu2, rem[k]);
+                if S::ACTIVE {
+                    (before_x[k], before_y[k], step[k]) = (p_x[k], p_y[k], h);
+                    (pred_x[k], pred_y[k]) = (px, py);
+                }
+                (p_x[k], p_y[k], x_prev[k]) = (px, py, x);
             }
         }
         // Slip where |p| > bound (then |p| > 0): back onto the bound, same direction. The
         // square roots and divisions only for a row where some strip slips (none in the
         // adhesion zone); a select keeps the adhering lanes at 1. A loop of its own, so the
         // compiler does not turn the test into computing them always.
-        let mut scale = [[1.0; W]; BLOCK_VECTORS];
         if slips {
             for v in 0..nv {
                 for l in 0..W {
-                    let rem = rem[v][l];
-                    let bound = s.mu_p_peak * if ELLIPTIC { rem.sqrt() } else { rem };
-                    let back = bound / p2[v][l].sqrt();
-                    let slip = if ELLIPTIC {
-                        p2[v][l] > mu2 * rem
-                    } else {
-                        p2[v][l] > bound * bound
-                    };
-                    scale[v][l] = if slip { back } else { 1.0 };
+                    let k = v * W + l;
+                    let bound = s.mu_p_peak * if ELLIPTIC { rem[k].sqrt() } else { rem[k] };
+                    let back = bound / p2[k].sqrt();
+                    let slip = p2[k] > bound_squared::<ELLIPTIC>(s.mu_p_peak, mu2, rem[k]);
+                    let scale = if slip { back } else { 1.0 };
+                    p_x[k] *= scale;
+                    p_y[k] *= scale;
                 }
             }
         }
-        for v in 0..nv {
-            let (x, px, py, scale) = (x[v], px[v], py[v], scale[v]);
-            let mut qx = [0.0; W];
-            let mut qy = [0.0; W];
-            for l in 0..W {
-                qx[l] = px[l] * scale[l];
-                qy[l] = py[l] * scale[l];
-            }
-            if S::ACTIVE {
-                for l in 0..W.min(n - v * W) {
-                    let (px_pred, py_pred, px, py) = (px[l], py[l], qx[l], qy[l]);
-                    let (x, y, a_y, dx) = (x[l], y[v][l], a_y[v][l], dx[v][l]);
-                    let h = x_prev[v][l] - x;
-                    // slip displacement over h, L (p - p*); with the traction's mean over the
-                    // interval the work telescopes (see `Element`)
-                    let (l1, l2) = (1.0 / s.inv_l1, 1.0 / s.inv_l2);
-                    let (gx, gy) = (l1 * (px - px_pred), l2 * (py - py_pred));
-                    let mut work = 0.5 * ((px + p_x[v][l]) * gx + (py + p_y[v][l]) * gy).abs();
-                    if i + 1 == s.elements {
-                        // the last half element: the traction relaxes to the zero bound at -a(y)
-                        let h_e = x + a_y;
-                        let qx = px - h_e * s_x[v][l];
-                        let qy = py - h_e * (s_y0 + s_yx * 0.5 * (x - a_y));
-                        work += 0.5 * (px * l1 * qx + py * l2 * qy).abs();
-                    }
-                    let per_h = if h > 0.0 { s.speed / h } else { 0.0 };
-                    let per_dx = if dx > 0.0 { s.speed / dx } else { 0.0 };
-                    sink.element(&Element {
-                        x_m: x,
-                        y_m: y,
-                        area_m2: dx * s.dy,
-                        traction_pa: [px, py],
-                        slip_m_per_s: [gx * per_h, gy * per_h],
-                        frictional_power_w_per_m2: work * per_dx,
-                    });
+        if S::ACTIVE {
+            for k in 0..n {
+                let (px_pred, py_pred, px, py) = (pred_x[k], pred_y[k], p_x[k], p_y[k]);
+                let (x, y, a_y, dx, h) = (x_prev[k], y[k], a_y[k], dx[k], step[k]);
+                // slip displacement over h, L (p - p*); with the traction's mean over the
+                // interval the work telescopes (see `Element`)
+                let (l1, l2) = (1.0 / s.inv_l1, 1.0 / s.inv_l2);
+                let (gx, gy) = (l1 * (px - px_pred), l2 * (py - py_pred));
+                let mut work = 0.5 * ((px + before_x[k]) * gx + (py + before_y[k]) * gy).abs();
+                if i + 1 == s.elements {
+                    // the last half element: the traction relaxes to the zero bound at -a(y)
+                    let h_e = x + a_y;
+                    let qx = px - h_e * s_x[k];
+                    let qy = py - h_e * (s_y0 + s_yx * 0.5 * (x - a_y));
+                    work += 0.5 * (px * l1 * qx + py * l2 * qy).abs();
                 }
-            }
-            for l in 0..W {
-                p_x[v][l] = qx[l];
-                p_y[v][l] = qy[l];
-                sum_x[v][l] += qx[l];
-                sum_y[v][l] += qy[l];
-                sum_m[v][l] += x[l] * qy[l] - y[v][l] * qx[l];
-                x_prev[v][l] = x[l];
+                let per_h = if h > 0.0 { s.speed / h } else { 0.0 };
+                let per_dx = if dx > 0.0 { s.speed / dx } else { 0.0 };
+                sink.element(&Element {
+                    x_m: x,
+                    y_m: y,
+                    area_m2: dx * s.dy,
+                    traction_pa: [px, py],
+                    slip_m_per_s: [gx * per_h, gy * per_h],
+                    frictional_power_w_per_m2: work * per_dx,
+                });
             }
         }
     }
     for k in 0..n {
-        let (v, l) = (k / W, k % W);
-        let d_area = dx[v][l] * s.dy;
-        total[0] += sum_x[v][l] * d_area;
-        total[1] += sum_y[v][l] * d_area;
-        total[2] += sum_m[v][l] * d_area;
+        // the last row's traction, then the strip's forces
+        sum_x[k] += p_x[k];
+        sum_y[k] += p_y[k];
+        sum_m[k] += x_prev[k] * p_y[k] - y[k] * p_x[k];
+        let d_area = dx[k] * s.dy;
+        total[0] += sum_x[k] * d_area;
+        total[1] += sum_y[k] * d_area;
+        total[2] += sum_m[k] * d_area;
+    }
+}
+
+/// (mu p_z)^2 from what is left of the pressure shape, `rem` = 1 - x^2/a^2 - y^2/b^2 (>= 0):
+/// the elliptic bound mu p_peak sqrt(rem) squared needs no square root.
+#[inline(always)]
+fn bound_squared<const ELLIPTIC: bool>(mu_p_peak: f64, mu2: f64, rem: f64) -> f64 {
+    if ELLIPTIC {
+        mu2 * rem
+    } else {
+        let bound = mu_p_peak * rem;
+        bound * bound
     }
 }
 
@@ -613,7 +620,7 @@ mod tests {
                 for creep in [[1e-5, -2e-5, 0.01], [1e-3, 5e-4, 0.3], [0.05, 0.02, 1.0]] {
                     let s = Setup::new(&grid, A, B, N, creep, G, coefficients(), MU, 0.0);
                     let (mut portable, mut avx2) = ([0.0; 3], [0.0; 3]);
-                    march_all(&s, elliptic, &mut portable, &mut NoSink);
+                    march_all::<4, NoSink>(&s, elliptic, &mut portable, &mut NoSink);
                     // SAFETY: AVX2 is there, checked above.
                     unsafe { march_all_avx2(&s, elliptic, &mut avx2, &mut NoSink) };
                     assert_eq!(portable, avx2, "{bound:?} {strips} {creep:?}");
