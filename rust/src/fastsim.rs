@@ -120,9 +120,9 @@ impl Fastsim {
     }
 
     /// The same solution as `forces` (bit for bit), and every element of the grid handed to
-    /// `sink`, strip by strip from the leading edge: its mid-point, area, traction and slip
-    /// velocity (`Element`). `rolling_speed_m_per_s` V turns slip per unit rolled distance
-    /// into a velocity.
+    /// `sink`, row by row from the leading edge (strips in order within a row): its mid-point,
+    /// area, traction and slip velocity (`Element`). `rolling_speed_m_per_s` V turns slip per
+    /// unit rolled distance into a velocity.
     #[allow(clippy::too_many_arguments)]
     pub fn field<S: ElementSink>(
         &self,
@@ -185,17 +185,7 @@ impl Fastsim {
         // the same order as alone, so the forces do not depend on the lanes or the instruction
         // set (the sums over strips keep their order too).
         let mut total = [0.0; 3];
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2, checked just above.
-            unsafe { march_all_avx2(&setup, elliptic, &mut total, sink) };
-            return TangentialForces {
-                longitudinal_n: total[0],
-                lateral_n: total[1],
-                spin_moment_n_m: total[2],
-            };
-        }
-        march_all::<4, S>(&setup, elliptic, &mut total, sink);
+        march_all_dispatched(&setup, elliptic, &mut total, sink);
         TangentialForces {
             longitudinal_n: total[0],
             lateral_n: total[1],
@@ -327,6 +317,23 @@ fn march_all<const W: usize, S: ElementSink>(
             march::<W, false, S>(s, j0, n, total, sink);
         }
     }
+}
+
+/// `march_all` in the widest vectors the processor has that pay (AVX2 where there is; the
+/// same code in SSE2 otherwise). AVX-512's eight lanes were slower on 20 strips.
+#[inline(always)]
+fn march_all_dispatched<S: ElementSink>(
+    s: &Setup,
+    elliptic: bool,
+    total: &mut [f64; 3],
+    sink: &mut S,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { march_all_avx2(s, elliptic, total, sink) };
+    }
+    march_all::<4, S>(s, elliptic, total, sink)
 }
 
 /// `march_all` compiled for AVX2: the same code, four lanes to a register.
