@@ -356,7 +356,7 @@ fn march<const W: usize, const ELLIPTIC: bool, S: ElementSink>(
     total: &mut [f64; 3],
     sink: &mut S,
 ) {
-    debug_assert!(n <= BLOCK && j0 + n <= s.strips && BLOCK % W == 0);
+    debug_assert!(n <= BLOCK && j0 + n <= s.strips && BLOCK.is_multiple_of(W));
     let nv = n.div_ceil(W).min(BLOCK / W);
     let n_x = s.elements as f64;
     let zero = [0.0; BLOCK];
