@@ -346,8 +346,9 @@ fn march_all_avx2<S: ElementSink>(s: &Setup, elliptic: bool, total: &mut [f64; 3
 /// March strips j0 .. j0 + n (n <= BLOCK) from the leading to the trailing edge, a row of
 /// elements at a time in vectors of W strips, and add their forces and moment, strip by strip
 /// in order, to `total` = [F_x, F_y, M_z]; with an active sink, hand it each element (row by
-/// row from the leading edge, strips in order within a row). Lanes past n are padding: their
-/// centre line lies beyond b, so a(y) = 0, dx = 0 and their traction stays zero.
+/// row from the leading edge, strips in order within a row). Lanes past n are padding, only in
+/// the last block, so their centre line lies beyond b: a(y) = 0, dx = 0, h = 0 and their
+/// traction stays zero; they enter neither the sums nor the sink.
 #[inline(always)]
 fn march<const W: usize, const ELLIPTIC: bool, S: ElementSink>(
     s: &Setup,
