@@ -9,10 +9,17 @@
 //! FASTSIM forces, where tangential contact is on, by central differences of the contact law at
 //! each wheel (a few calls per wheel, not per coordinate).
 //!
-//! Every substructure couples only to the rails, so the tangent is kept in blocks: a dense core
-//! over the rail and vehicle coordinates and one block row and column per substructure. The
-//! substructures are condensed out (a Schur complement through the LU of each small block) and
-//! the dense core is factorised by LU: the cost grows with the number of bays, not with its cube.
+//! The rail modes meet everything else at a few points only: each rail seat (its pad, and
+//! through it the substructure) and each wheel's contact. So the rail block of the tangent is
+//! J_qq = D + P W Q^T: D = -diag(omega^2), Q the motion per mode of the "probes" (6 per seat,
+//! the head's vertical at each wheel), P the shapes of the "loads" the probes' motions make (6
+//! per seat and per wheel), W the small state-dependent weights (-K_pad, the Hertz and creep
+//! tangents). The rail rows against the vehicle and the substructures are P times small blocks,
+//! their rows against the rail small blocks times Q^T. Newton's linear step eliminates the rail
+//! modes through D^-1 and solves a small system over the probe displacements w = Q^T q and the
+//! vehicle coordinates, the substructures condensed out of it block by block (each couples only
+//! through its seats): the cost grows with the number of seats times the modes, never with the
+//! modes squared. The dense tangent (`static_tangent`) is the same blocks multiplied out.
 
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::{FullPivLu, PartialPivLu, Solve};
@@ -26,6 +33,10 @@ use crate::modal::{Axis, N_AXIS};
 /// A pivot this small against the largest entry of its column counts as zero: the matrix is
 /// singular to working precision (a physical tangent's pivots stay many orders above it).
 const SINGULAR_PIVOT: f64 = 1e-12;
+
+/// A rail mode with omega^2 this small against the largest is a rigid-ring mode (omega = 0 up
+/// to the round-off of the modal analysis): D has no usable inverse there (see `Points`).
+const RIGID_OMEGA2: f64 = 1e-12;
 
 /// How a static solve ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,7 +56,60 @@ pub enum StaticOutcome {
     },
 }
 
-/// The tangent of the static residual in blocks (see the module comment).
+/// The rail points of the static tangent (module comment), fixed for a static solve: the seats
+/// do not move and the wheels stand at the start position.
+struct Points {
+    /// Per rail: the motion per mode of every probe (n_modes x probes): 6 per seat (the pad's
+    /// rail point at the foot), 1 per wheel (the head's vertical at the contact), 1 per rigid
+    /// mode.
+    probe: Vec<Mat<f64>>,
+    /// Per rail: the shape of every load (n_modes x loads): 6 per seat (the pad's force and
+    /// moment components), 6 per wheel (the head's components, the tangential ones only for
+    /// the modes of the creep band, crate::creep_band), 1 per rigid mode.
+    load: Vec<Mat<f64>>,
+    /// Per global seat: its first probe and first load in its rail's matrices.
+    seat: Vec<(usize, usize)>,
+    /// Per wheel: its probe and first load.
+    wheel: Vec<(usize, usize)>,
+    /// Per rail: (probe, load) of each rigid mode.
+    rigid: Vec<Vec<(usize, usize)>>,
+    /// The rigid-ring modes (omega = 0) leave D singular. They are shifted, D' = D - sigma
+    /// there, and the shift taken back as one more probe-load pair (the mode itself, weight
+    /// +sigma): J_qq = D' + P W Q^T exactly, and the small system holds those modes as
+    /// explicit unknowns (their probe displacement is the modal coordinate), so the answer
+    /// does not depend on sigma. sigma = the lowest flexible omega^2 keeps their rows on the
+    /// scale of the others.
+    sigma: f64,
+    /// D' per rail mode (the same on every rail).
+    diag: Vec<f64>,
+}
+
+impl Points {
+    /// Index of each rail's first probe among all probes, and the number of probes.
+    fn probe_offsets(&self) -> (Vec<usize>, usize) {
+        let mut off = Vec::with_capacity(self.probe.len());
+        let mut n = 0;
+        for p in &self.probe {
+            off.push(n);
+            n += p.ncols();
+        }
+        (off, n)
+    }
+}
+
+/// The state-dependent small blocks of the tangent at one state (module comment).
+struct Local {
+    /// Per wheel: the loads' weights per unit probe (head) displacement (-d(on-wheel)/d(pen.),
+    /// 6), per vehicle coordinate (6 x n_v), and the vehicle rows per unit probe displacement
+    /// (M^-1 G^T d(on-wheel)/d(pen.), n_v).
+    wheels: Vec<([f64; 6], Mat<f64>, Vec<f64>)>,
+    /// The vehicle rows against the vehicle: M^-1 (dF/dd - K) + M^-1 K_ground (n_v x n_v).
+    vv: Mat<f64>,
+    /// Per substructure: its own block, -diag(omega^2) - the pads - the active supports.
+    subs: Vec<Mat<f64>>,
+}
+
+/// The tangent of the static residual in blocks, multiplied out (the dense route).
 struct Tangent {
     /// Rail coordinates then vehicle coordinates: (n_r + n_v) square.
     core: Mat<f64>,
@@ -53,13 +117,38 @@ struct Tangent {
     subs: Vec<(Mat<f64>, Mat<f64>, Mat<f64>)>,
 }
 
-/// Result of factorising: the condensed core and each substructure block, or the first
-/// coordinate found without a pivot.
+/// Result of factorising the dense tangent: the condensed core and each substructure block.
 struct Factors {
     core: PartialPivLu<f64>,
     subs: Vec<PartialPivLu<f64>>,
     /// J_SS_i^-1 J_SR_i for every substructure (n_q x n_r).
     condensed: Vec<Mat<f64>>,
+}
+
+/// One substructure condensed out of the small system.
+struct SubFactor {
+    lu: PartialPivLu<f64>,
+    /// J_SS^-1 times its rows against its seats' probes (n_q x 6 seats).
+    x: Mat<f64>,
+    /// The probe rows against it: S (K_pad B) summed over its seats (probes x n_q).
+    t: Mat<f64>,
+    /// Its seats' probes, in the order of the columns of x.
+    probes: Vec<usize>,
+}
+
+/// The factorised small system over (probes, vehicle coordinates), with what a solve needs to
+/// recover the loads from it.
+struct PointFactors {
+    lu: PartialPivLu<f64>,
+    subs: Vec<SubFactor>,
+    /// Per wheel: the loads' weights per probe displacement and per vehicle coordinate.
+    wheels: Vec<([f64; 6], Mat<f64>)>,
+}
+
+/// A factorised tangent: through the points, or dense where the small system is singular.
+enum Factorised {
+    Points(PointFactors),
+    Dense(Factors, Vec<Mat<f64>>),
 }
 
 /// Whether an LU with partial pivoting of `a` has a pivot that is zero to working precision.
@@ -105,42 +194,146 @@ impl System {
         (a, values)
     }
 
-    /// The static tangent at displacements d (velocities zero), in blocks. `ground` is the
-    /// vehicle's M^-1 K_ground (n_v x n_v, row-major) added to the vehicle rows, or empty.
-    fn assemble_tangent(&mut self, d: &[f64], ground: &[f64]) -> Tangent {
+    /// The pad stiffness as a matrix (6 x 6).
+    fn pad_matrix(&self) -> Mat<f64> {
+        Mat::from_fn(6, 6, |i, j| self.pad.stiffness[i][j])
+    }
+
+    /// The motion of substructure seat (i, j) per substructure coordinate (6 x n_q).
+    fn seat_shapes(&self, i: usize, j: usize) -> Mat<f64> {
+        let seat = &self.subs[i].seats[j];
+        Mat::from_fn(6, self.subs[i].n_q(), |c, q| seat.shapes[q][c])
+    }
+
+    /// The rail's probes and loads (see `Points`).
+    fn points(&self) -> Points {
         let n_modes = self.rails.basis.n_modes();
-        let n_r = self.rails.count * n_modes;
-        let n_v = self.vehicle.n();
-        let mut core = Mat::<f64>::zeros(n_r + n_v, n_r + n_v);
-        for rail in 0..self.rails.count {
-            for (r, w2) in self.rails.omega2.iter().enumerate() {
-                core[(rail * n_modes + r, rail * n_modes + r)] -= w2;
+        let omega2 = &self.rails.omega2;
+        let largest = omega2.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+        let is_rigid = |w2: f64| w2.abs() <= RIGID_OMEGA2 * largest;
+        let sigma = omega2
+            .iter()
+            .filter(|w| !is_rigid(**w))
+            .fold(f64::INFINITY, |m, w| m.min(w.abs()));
+        let sigma = if sigma.is_finite() { sigma } else { 1.0 };
+        let rigid_modes: Vec<usize> = (0..n_modes).filter(|&m| is_rigid(omega2[m])).collect();
+        let diag: Vec<f64> = omega2
+            .iter()
+            .map(|&w2| if is_rigid(w2) { -w2 - sigma } else { -w2 })
+            .collect();
+        let count = self.rails.count;
+        let (mut n_probe, mut n_load) = (vec![0usize; count], vec![0usize; count]);
+        let mut seat = Vec::with_capacity(self.seat_list.len());
+        for &(i, j) in &self.seat_list {
+            let r = self.subs[i].seats[j].rail;
+            seat.push((n_probe[r], n_load[r]));
+            n_probe[r] += 6;
+            n_load[r] += 6;
+        }
+        let mut wheel = Vec::with_capacity(self.vehicle.wheels.len());
+        for w in &self.vehicle.wheels {
+            wheel.push((n_probe[w.rail], n_load[w.rail]));
+            n_probe[w.rail] += 1;
+            n_load[w.rail] += 6;
+        }
+        let mut rigid = vec![vec![]; count];
+        for (r, list) in rigid.iter_mut().enumerate() {
+            for _ in &rigid_modes {
+                list.push((n_probe[r], n_load[r]));
+                n_probe[r] += 1;
+                n_load[r] += 1;
             }
         }
-        let k_pad = Mat::from_fn(6, 6, |i, j| self.pad.stiffness[i][j]);
+        let mut probe: Vec<Mat<f64>> = (0..count)
+            .map(|r| Mat::zeros(n_modes, n_probe[r]))
+            .collect();
+        let mut load: Vec<Mat<f64>> = (0..count).map(|r| Mat::zeros(n_modes, n_load[r])).collect();
         let z_foot = -self.rails.foot_below_axis_m;
+        for (k, &(i, j)) in self.seat_list.iter().enumerate() {
+            let s = &self.subs[i].seats[j];
+            let (a, _) = self.point_motion(s.x_m, z_foot);
+            let (pc, lc) = seat[k];
+            for c in 0..6 {
+                for m in 0..n_modes {
+                    probe[s.rail][(m, pc + c)] = a[(c, m)];
+                    load[s.rail][(m, lc + c)] = a[(c, m)];
+                }
+            }
+        }
+        for (w, wh) in self.vehicle.wheels.iter().enumerate() {
+            let x = self.rails.basis.wrap(self.start_position_m + wh.offset_x_m);
+            let (a_head, values) = self.point_motion(x, self.rails.head_above_axis_m);
+            let (pc, lc) = wheel[w];
+            for m in 0..n_modes {
+                probe[wh.rail][(m, pc)] = values[m][1];
+                // the creep forces reach only the modes of their band (crate::creep_band)
+                let creep = crate::creep_band::carries_creep(
+                    omega2[m],
+                    self.contact.creep_max_frequency_hz,
+                );
+                for c in 0..6 {
+                    if c == 2 || creep {
+                        load[wh.rail][(m, lc + c)] = a_head[(c, m)];
+                    }
+                }
+            }
+        }
+        for (r, list) in rigid.iter().enumerate() {
+            for (&m, &(pc, lc)) in rigid_modes.iter().zip(list) {
+                probe[r][(m, pc)] = 1.0;
+                load[r][(m, lc)] = 1.0;
+            }
+        }
+        Points {
+            probe,
+            load,
+            seat,
+            wheel,
+            rigid,
+            sigma,
+            diag,
+        }
+    }
+
+    /// The probe displacements per load, S = Q^T D'^-1 P, per rail (probes x loads): the
+    /// only products over all the modes, once per static solve.
+    fn capacitance(&self, pts: &Points) -> Vec<Mat<f64>> {
+        pts.probe
+            .iter()
+            .zip(&pts.load)
+            .map(|(q, p)| {
+                let scaled = Mat::from_fn(p.nrows(), p.ncols(), |m, l| p[(m, l)] / pts.diag[m]);
+                let mut s = Mat::zeros(q.ncols(), p.ncols());
+                matmul(
+                    s.as_mut(),
+                    Accum::Replace,
+                    q.transpose(),
+                    &scaled,
+                    1.0,
+                    Par::Seq,
+                );
+                s
+            })
+            .collect()
+    }
+
+    /// The small blocks of the static tangent at displacements d (velocities zero). `ground`
+    /// is the vehicle's M^-1 K_ground (n_v x n_v, row-major) added to the vehicle rows, or
+    /// empty.
+    fn local_tangent(&self, pts: &Points, d: &[f64], ground: &[f64]) -> Local {
+        let n_v = self.vehicle.n();
+        let k_pad = self.pad_matrix();
         let mut subs = Vec::with_capacity(self.subs.len());
         for (i, sub) in self.subs.iter().enumerate() {
             let n_q = sub.n_q();
             let mut ss = Mat::<f64>::zeros(n_q, n_q);
-            let mut sr = Mat::<f64>::zeros(n_q, n_r);
-            let mut rs = Mat::<f64>::zeros(n_r, n_q);
             for (r, w2) in sub.omega2.iter().enumerate() {
                 ss[(r, r)] -= w2;
             }
-            // pads: f = K (A q_rail - B q_sub) on the sleeper, -A^T f on the rail
-            for seat in &sub.seats {
-                let (a, _) = self.point_motion(seat.x_m, z_foot);
-                let b = Mat::from_fn(6, n_q, |c, q| seat.shapes[q][c]);
-                let ka = &k_pad * &a;
+            // pads: f = K (A q_rail - B q_sub) on the sleeper
+            for j in 0..sub.seats.len() {
+                let b = self.seat_shapes(i, j);
                 let kb = &k_pad * &b;
-                let rr = seat.rail * n_modes;
-                let block = core.as_mut().submatrix_mut(rr, rr, n_modes, n_modes);
-                matmul(block, Accum::Add, a.transpose(), &ka, -1.0, Par::Seq);
-                let block = rs.as_mut().submatrix_mut(rr, 0, n_modes, n_q);
-                matmul(block, Accum::Add, a.transpose(), &kb, 1.0, Par::Seq);
-                let block = sr.as_mut().submatrix_mut(0, rr, n_q, n_modes);
-                matmul(block, Accum::Add, b.transpose(), &ka, 1.0, Par::Seq);
                 matmul(ss.as_mut(), Accum::Add, b.transpose(), &kb, -1.0, Par::Seq);
             }
             // ground supports: -k c c^T while active
@@ -156,49 +349,50 @@ impl System {
                     }
                 }
             }
-            subs.push((ss, sr, rs));
+            subs.push(ss);
         }
-        self.add_contact_tangent(d, &mut core);
+        let mut vv = Mat::<f64>::zeros(n_v, n_v);
+        let mut wheels = self.contact_tangent(pts, d, &mut vv);
         // vehicle rows: M^-1 (dF/dd - K d_v) + M^-1 K_ground
         for i in 0..n_v {
             for j in 0..n_v {
-                core[(n_r + i, n_r + j)] -= self.vehicle.stiffness_entry(i, j);
+                vv[(i, j)] -= self.vehicle.stiffness_entry(i, j);
             }
         }
         let mut column = vec![0.0; n_v];
-        for j in 0..n_r + n_v {
+        for j in 0..n_v {
             for (i, c) in column.iter_mut().enumerate() {
-                *c = core[(n_r + i, j)];
+                *c = vv[(i, j)];
             }
             self.vehicle.solve_mass(&mut column);
             for (i, c) in column.iter().enumerate() {
-                core[(n_r + i, j)] = *c;
+                vv[(i, j)] = *c + ground.get(i * n_v + j).copied().unwrap_or(0.0);
             }
         }
-        if !ground.is_empty() {
-            for i in 0..n_v {
-                for j in 0..n_v {
-                    core[(n_r + i, n_r + j)] += ground[i * n_v + j];
-                }
-            }
+        for (_, _, r_v) in wheels.iter_mut() {
+            self.vehicle.solve_mass(r_v);
         }
-        Tangent { core, subs }
+        Local { wheels, vv, subs }
     }
 
-    /// The wheel-rail contact's part of the tangent, in force units on the vehicle rows.
-    fn add_contact_tangent(&self, d: &[f64], core: &mut Mat<f64>) {
-        let n_modes = self.rails.basis.n_modes();
-        let n_r = self.rails.count * n_modes;
+    /// The wheel-rail contact's part of the tangent, in force units: per wheel (the loads'
+    /// weights per probe displacement, per vehicle coordinate, G^T d(on-wheel)/d(pen.)), and
+    /// its vehicle-vehicle part added to `vv`.
+    fn contact_tangent(
+        &self,
+        pts: &Points,
+        d: &[f64],
+        vv: &mut Mat<f64>,
+    ) -> Vec<([f64; 6], Mat<f64>, Vec<f64>)> {
         let vr = self.vehicle_range();
-        let z_head = self.rails.head_above_axis_m;
+        let mut out = Vec::with_capacity(self.vehicle.wheels.len());
         for w in 0..self.vehicle.wheels.len() {
             let wheel = &self.vehicle.wheels[w];
             let x_unwrapped = self.start_position_m + wheel.offset_x_m;
-            let x = self.rails.basis.wrap(x_unwrapped);
-            let (a_head, values) = self.point_motion(x, z_head);
-            let rr = wheel.rail * n_modes;
-            let q = &d[rr..rr + n_modes];
-            let u_rail_z: f64 = values.iter().zip(q).map(|(v, q)| v[1] * q).sum();
+            let rr = self.rail_range(wheel.rail);
+            let (pc, _) = pts.wheel[w];
+            let head = pts.probe[wheel.rail].col(pc);
+            let u_rail_z: f64 = d[rr].iter().zip(head.iter()).map(|(q, v)| q * v).sum();
             let u_wheel = self.vehicle.wheel_motion(w, &d[vr.clone()]);
             let penetration = (u_rail_z + self.rail_profiles[wheel.rail].at(x_unwrapped))
                 - (u_wheel[2] - self.wheel_profiles[w].at(0.0));
@@ -248,45 +442,290 @@ impl System {
             let att = &wheel.attachment;
             let n_v = att.len();
             let dot6 = |a: &[f64; 6], b: &[f64; 6]| -> f64 { (0..6).map(|c| a[c] * b[c]).sum() };
-            // penetration per coordinate: +w_z of the rail, -u_z of the wheel; wheel yaw u_theta_z
+            // penetration per coordinate: +w_z of the rail (the probe), -u_z of the wheel;
+            // wheel yaw u_theta_z
             let pen_v: Vec<f64> = att.iter().map(|g| -g[2]).collect();
             let yaw_v: Vec<f64> = att.iter().map(|g| g[5]).collect();
-            let pen_r: Vec<f64> = values.iter().map(|v| v[1]).collect();
             // on the vehicle: G^T on_wheel
+            let mut r_v = vec![0.0; n_v];
             for i in 0..n_v {
                 let (g, h) = (dot6(&att[i], &c_p), dot6(&att[i], &c_y));
-                let row = n_r + i;
-                for (m, p) in pen_r.iter().enumerate() {
-                    core[(row, rr + m)] += g * p;
-                }
+                r_v[i] = g;
                 for kk in 0..n_v {
-                    core[(row, n_r + kk)] += g * pen_v[kk] + h * yaw_v[kk];
+                    vv[(i, kk)] += g * pen_v[kk] + h * yaw_v[kk];
                 }
             }
-            // on the rail: -A_head^T on_wheel
-            for m in 0..n_modes {
-                // the creep forces reach only the modes of their band (crate::creep_band)
-                let creep = crate::creep_band::carries_creep(
-                    self.rails.omega2[m],
-                    self.contact.creep_max_frequency_hz,
-                );
-                let col = |c: usize| if c == 2 || creep { a_head[(c, m)] } else { 0.0 };
-                let a = -(0..6).map(|c| col(c) * c_p[c]).sum::<f64>();
-                let b = -(0..6).map(|c| col(c) * c_y[c]).sum::<f64>();
-                if a == 0.0 && b == 0.0 {
+            // on the rail: -A_head^T on_wheel, through the wheel's 6 loads
+            let weight: [f64; 6] = std::array::from_fn(|c| -c_p[c]);
+            let z_v = Mat::from_fn(6, n_v, |c, kk| -(c_p[c] * pen_v[kk] + c_y[c] * yaw_v[kk]));
+            out.push((weight, z_v, r_v));
+        }
+        out
+    }
+
+    /// The tangent multiplied out from its blocks (the dense route, n_dof^2 memory).
+    fn dense_tangent(&self, pts: &Points, loc: &Local) -> Tangent {
+        let n_modes = self.rails.basis.n_modes();
+        let n_r = self.rails.count * n_modes;
+        let n_v = self.vehicle.n();
+        let k_pad = self.pad_matrix();
+        let minus_k = Mat::from_fn(6, 6, |i, j| -k_pad[(i, j)]);
+        let mut core = Mat::<f64>::zeros(n_r + n_v, n_r + n_v);
+        for rail in 0..self.rails.count {
+            let rr = rail * n_modes;
+            for (m, w2) in self.rails.omega2.iter().enumerate() {
+                core[(rr + m, rr + m)] = -w2;
+            }
+            // P W, one column per probe (the rigid modes' pairs only undo the shift of D')
+            let (probe, load) = (&pts.probe[rail], &pts.load[rail]);
+            let mut pw = Mat::<f64>::zeros(n_modes, probe.ncols());
+            for (k, &(i, j)) in self.seat_list.iter().enumerate() {
+                if self.subs[i].seats[j].rail != rail {
                     continue;
                 }
-                for (mm, p) in pen_r.iter().enumerate() {
-                    core[(rr + m, rr + mm)] += a * p;
+                let (pc, lc) = pts.seat[k];
+                let block = pw.as_mut().submatrix_mut(0, pc, n_modes, 6);
+                let shapes = load.as_ref().submatrix(0, lc, n_modes, 6);
+                matmul(block, Accum::Add, shapes, &minus_k, 1.0, Par::Seq);
+            }
+            for (w, wheel) in self.vehicle.wheels.iter().enumerate() {
+                if wheel.rail != rail {
+                    continue;
                 }
-                for kk in 0..n_v {
-                    core[(rr + m, n_r + kk)] += a * pen_v[kk] + b * yaw_v[kk];
+                let (pc, lc) = pts.wheel[w];
+                let (weight, z_v, r_v) = &loc.wheels[w];
+                for (c, wc) in weight.iter().enumerate() {
+                    for m in 0..n_modes {
+                        pw[(m, pc)] += load[(m, lc + c)] * wc;
+                    }
+                }
+                let shapes = load.as_ref().submatrix(0, lc, n_modes, 6);
+                let block = core.as_mut().submatrix_mut(rr, n_r, n_modes, n_v);
+                matmul(block, Accum::Add, shapes, z_v, 1.0, Par::Seq);
+                for (i, g) in r_v.iter().enumerate() {
+                    for m in 0..n_modes {
+                        core[(n_r + i, rr + m)] += g * probe[(m, pc)];
+                    }
+                }
+            }
+            let block = core.as_mut().submatrix_mut(rr, rr, n_modes, n_modes);
+            matmul(block, Accum::Add, &pw, probe.transpose(), 1.0, Par::Seq);
+        }
+        for i in 0..n_v {
+            for j in 0..n_v {
+                core[(n_r + i, n_r + j)] = loc.vv[(i, j)];
+            }
+        }
+        let mut subs = Vec::with_capacity(self.subs.len());
+        let mut k = 0;
+        for (i, sub) in self.subs.iter().enumerate() {
+            let n_q = sub.n_q();
+            let mut sr = Mat::<f64>::zeros(n_q, n_r);
+            let mut rs = Mat::<f64>::zeros(n_r, n_q);
+            for j in 0..sub.seats.len() {
+                let rail = sub.seats[j].rail;
+                let (pc, lc) = pts.seat[k];
+                k += 1;
+                let b = self.seat_shapes(i, j);
+                let kb = &k_pad * &b;
+                let btk = b.transpose() * &k_pad;
+                let a = pts.probe[rail].as_ref().submatrix(0, pc, n_modes, 6);
+                let block = sr.as_mut().submatrix_mut(0, rail * n_modes, n_q, n_modes);
+                matmul(block, Accum::Add, &btk, a.transpose(), 1.0, Par::Seq);
+                let shapes = pts.load[rail].as_ref().submatrix(0, lc, n_modes, 6);
+                let block = rs.as_mut().submatrix_mut(rail * n_modes, 0, n_modes, n_q);
+                matmul(block, Accum::Add, shapes, &kb, 1.0, Par::Seq);
+            }
+            subs.push((loc.subs[i].clone(), sr, rs));
+        }
+        Tangent { core, subs }
+    }
+
+    /// Factorise the small system over (probe displacements, vehicle coordinates), each
+    /// substructure condensed out through the LU of its block; None where it or a
+    /// substructure block is singular to working precision.
+    fn factorise_points(&self, pts: &Points, s: &[Mat<f64>], loc: &Local) -> Option<PointFactors> {
+        let n_v = self.vehicle.n();
+        let (off, n_p) = pts.probe_offsets();
+        let k_pad = self.pad_matrix();
+        let minus_k = Mat::from_fn(6, 6, |i, j| -k_pad[(i, j)]);
+        // rows: w + S (W w + Z_v v + Z_s s) = Q^T D'^-1 b_q; R_v w + J_vv v = b_v
+        let mut m = Mat::<f64>::zeros(n_p + n_v, n_p + n_v);
+        for i in 0..n_p {
+            m[(i, i)] = 1.0;
+        }
+        for (k, &(i, j)) in self.seat_list.iter().enumerate() {
+            let r = self.subs[i].seats[j].rail;
+            let (pc, lc) = pts.seat[k];
+            let n_pr = s[r].nrows();
+            let block = m.as_mut().submatrix_mut(off[r], off[r] + pc, n_pr, 6);
+            let s_l = s[r].as_ref().submatrix(0, lc, n_pr, 6);
+            matmul(block, Accum::Add, s_l, &minus_k, 1.0, Par::Seq);
+        }
+        for (w, wheel) in self.vehicle.wheels.iter().enumerate() {
+            let r = wheel.rail;
+            let (pc, lc) = pts.wheel[w];
+            let (weight, z_v, r_v) = &loc.wheels[w];
+            let n_pr = s[r].nrows();
+            for row in 0..n_pr {
+                let acc: f64 = (0..6).map(|c| s[r][(row, lc + c)] * weight[c]).sum();
+                m[(off[r] + row, off[r] + pc)] += acc;
+            }
+            let block = m.as_mut().submatrix_mut(off[r], n_p, n_pr, n_v);
+            let s_l = s[r].as_ref().submatrix(0, lc, n_pr, 6);
+            matmul(block, Accum::Add, s_l, z_v, 1.0, Par::Seq);
+            for (i, g) in r_v.iter().enumerate() {
+                m[(n_p + i, off[r] + pc)] += g;
+            }
+        }
+        for (r, list) in pts.rigid.iter().enumerate() {
+            for &(pc, lc) in list {
+                for row in 0..s[r].nrows() {
+                    m[(off[r] + row, off[r] + pc)] += s[r][(row, lc)] * pts.sigma;
                 }
             }
         }
+        for i in 0..n_v {
+            for j in 0..n_v {
+                m[(n_p + i, n_p + j)] += loc.vv[(i, j)];
+            }
+        }
+        let mut subs = Vec::with_capacity(self.subs.len());
+        let mut k = 0;
+        for (i, sub) in self.subs.iter().enumerate() {
+            let ss = &loc.subs[i];
+            let lu = PartialPivLu::new(ss.as_ref());
+            if lu_is_singular(ss.as_ref(), &lu) {
+                return None;
+            }
+            let n_q = sub.n_q();
+            let n_seats = sub.seats.len();
+            // its rows against its probes, B^T K per seat; the probe rows against it
+            let mut rows = Mat::<f64>::zeros(n_q, 6 * n_seats);
+            let mut t = Mat::<f64>::zeros(n_p, n_q);
+            let mut probes = Vec::with_capacity(6 * n_seats);
+            for j in 0..n_seats {
+                let r = sub.seats[j].rail;
+                let (pc, lc) = pts.seat[k];
+                k += 1;
+                let b = self.seat_shapes(i, j);
+                let btk = b.transpose() * &k_pad;
+                rows.as_mut()
+                    .submatrix_mut(0, 6 * j, n_q, 6)
+                    .copy_from(&btk);
+                let kb = &k_pad * &b;
+                let n_pr = s[r].nrows();
+                let block = t.as_mut().submatrix_mut(off[r], 0, n_pr, n_q);
+                let s_l = s[r].as_ref().submatrix(0, lc, n_pr, 6);
+                matmul(block, Accum::Add, s_l, &kb, 1.0, Par::Seq);
+                probes.extend(off[r] + pc..off[r] + pc + 6);
+            }
+            let x = lu.solve(&rows);
+            let tx = &t * &x;
+            for (col, &p) in probes.iter().enumerate() {
+                for row in 0..n_p {
+                    m[(row, p)] -= tx[(row, col)];
+                }
+            }
+            subs.push(SubFactor { lu, x, t, probes });
+        }
+        let lu = PartialPivLu::new(m.as_ref());
+        if lu_is_singular(m.as_ref(), &lu) {
+            return None;
+        }
+        let wheels = loc.wheels.iter().map(|(w, z, _)| (*w, z.clone())).collect();
+        Some(PointFactors { lu, subs, wheels })
     }
 
-    /// Factorise the tangent: each substructure block, then the condensed core.
+    /// Solve J s = b (displacement layout) through the small system.
+    fn solve_points(&self, pts: &Points, f: &PointFactors, b: &[f64]) -> Vec<f64> {
+        let n_modes = self.rails.basis.n_modes();
+        let n_v = self.vehicle.n();
+        let (off, n_p) = pts.probe_offsets();
+        let mut rhs = Mat::<f64>::zeros(n_p + n_v, 1);
+        for (r, probe) in pts.probe.iter().enumerate() {
+            let rr = r * n_modes;
+            let scaled = Mat::from_fn(n_modes, 1, |m, _| b[rr + m] / pts.diag[m]);
+            let block = rhs.as_mut().submatrix_mut(off[r], 0, probe.ncols(), 1);
+            matmul(
+                block,
+                Accum::Replace,
+                probe.transpose(),
+                &scaled,
+                1.0,
+                Par::Seq,
+            );
+        }
+        let mut y = Vec::with_capacity(f.subs.len());
+        for (i, sf) in f.subs.iter().enumerate() {
+            let r = self.sub_range(i);
+            let bs = Mat::from_fn(r.len(), 1, |k, _| b[r.start + k]);
+            let yi = sf.lu.solve(&bs);
+            let top = rhs.as_mut().submatrix_mut(0, 0, n_p, 1);
+            matmul(top, Accum::Add, &sf.t, &yi, -1.0, Par::Seq);
+            y.push(yi);
+        }
+        for i in 0..n_v {
+            rhs[(n_p + i, 0)] = b[self.vehicle_offset + i];
+        }
+        let sol = f.lu.solve(&rhs);
+        let mut out = vec![0.0; self.n_dof];
+        for i in 0..n_v {
+            out[self.vehicle_offset + i] = sol[(n_p + i, 0)];
+        }
+        // the substructures from the probes, then every load, then the rail modes
+        for (i, (sf, mut yi)) in f.subs.iter().zip(y).enumerate() {
+            let w = Mat::from_fn(sf.probes.len(), 1, |k, _| sol[(sf.probes[k], 0)]);
+            matmul(yi.as_mut(), Accum::Add, &sf.x, &w, -1.0, Par::Seq);
+            let r = self.sub_range(i);
+            for k in 0..r.len() {
+                out[r.start + k] = yi[(k, 0)];
+            }
+        }
+        let k_pad = self.pad_matrix();
+        let mut loads: Vec<Mat<f64>> = pts.load.iter().map(|l| Mat::zeros(l.ncols(), 1)).collect();
+        for (k, &(i, j)) in self.seat_list.iter().enumerate() {
+            let r = self.subs[i].seats[j].rail;
+            let (pc, lc) = pts.seat[k];
+            // the pad's force on the sleeper, K (A q - B s), loads the rail with its negative
+            let sub_q = &out[self.sub_range(i)];
+            let b_s = self.seat_shapes(i, j);
+            let motion: [f64; 6] = std::array::from_fn(|c| {
+                let seat: f64 = (0..sub_q.len()).map(|q| b_s[(c, q)] * sub_q[q]).sum();
+                sol[(off[r] + pc + c, 0)] - seat
+            });
+            for c in 0..6 {
+                loads[r][(lc + c, 0)] = -(0..6).map(|e| k_pad[(c, e)] * motion[e]).sum::<f64>();
+            }
+        }
+        let v = &out[self.vehicle_range()];
+        for (w, wheel) in self.vehicle.wheels.iter().enumerate() {
+            let r = wheel.rail;
+            let (pc, lc) = pts.wheel[w];
+            let (weight, z_v) = &f.wheels[w];
+            for c in 0..6 {
+                let from_v: f64 = (0..n_v).map(|kk| z_v[(c, kk)] * v[kk]).sum();
+                loads[r][(lc + c, 0)] = weight[c] * sol[(off[r] + pc, 0)] + from_v;
+            }
+        }
+        for (r, list) in pts.rigid.iter().enumerate() {
+            for &(pc, lc) in list {
+                loads[r][(lc, 0)] = pts.sigma * sol[(off[r] + pc, 0)];
+            }
+        }
+        for (r, load) in pts.load.iter().enumerate() {
+            let rr = r * n_modes;
+            let mut pf = Mat::<f64>::zeros(n_modes, 1);
+            matmul(pf.as_mut(), Accum::Replace, load, &loads[r], 1.0, Par::Seq);
+            for m in 0..n_modes {
+                out[rr + m] = (b[rr + m] - pf[(m, 0)]) / pts.diag[m];
+            }
+        }
+        out
+    }
+
+    /// Factorise the dense tangent: each substructure block, then the condensed core; or the
+    /// first coordinate found without a pivot.
     fn factorise(&self, mut t: Tangent) -> Result<Factors, usize> {
         let mut lus = Vec::with_capacity(t.subs.len());
         let mut condensed = Vec::with_capacity(t.subs.len());
@@ -319,7 +758,7 @@ impl System {
         })
     }
 
-    /// Solve J s = b with the factors (b in displacement layout); `rs` are the rail rows
+    /// Solve J s = b with the dense factors (b in displacement layout); `rs` are the rail rows
     /// against each substructure (J_RS_i).
     fn solve_tangent(&self, f: &Factors, t_rs: &[Mat<f64>], b: &[f64]) -> Vec<f64> {
         let n_r = self.rails.count * self.rails.basis.n_modes();
@@ -353,12 +792,40 @@ impl System {
         s
     }
 
+    /// Factorise the tangent at d through the points; where that small system is singular
+    /// (bad input: a coordinate nothing holds), the dense route, which names the coordinate
+    /// exactly as it always has (fully pivoted LU of the substructure block or the condensed
+    /// core) at the dense route's cost, or factorises it where it is regular after all.
+    fn factorise_at(
+        &self,
+        pts: &Points,
+        s: &[Mat<f64>],
+        d: &[f64],
+        ground: &[f64],
+    ) -> Result<Factorised, usize> {
+        let loc = self.local_tangent(pts, d, ground);
+        if let Some(f) = self.factorise_points(pts, s, &loc) {
+            return Ok(Factorised::Points(f));
+        }
+        let t = self.dense_tangent(pts, &loc);
+        let rs: Vec<Mat<f64>> = t.subs.iter().map(|(_, _, rs)| rs.clone()).collect();
+        Ok(Factorised::Dense(self.factorise(t)?, rs))
+    }
+
+    fn solve_factorised(&self, pts: &Points, f: &Factorised, b: &[f64]) -> Vec<f64> {
+        match f {
+            Factorised::Points(p) => self.solve_points(pts, p, b),
+            Factorised::Dense(d, rs) => self.solve_tangent(d, rs, b),
+        }
+    }
+
     /// The static tangent at displacements d as one dense matrix (n_dof x n_dof, row-major):
     /// d(accelerations)/d(displacements) at v = 0 in the quasi-static problem, without the
     /// ground springs' preload.
     pub fn static_tangent(&mut self, d: &[f64]) -> Vec<f64> {
         let n = self.n_dof;
-        let t = self.assemble_tangent(d, &[]);
+        let pts = self.points();
+        let t = self.dense_tangent(&pts, &self.local_tangent(&pts, d, &[]));
         let mut out = vec![0.0; n * n];
         let core_dofs: Vec<usize> = (0..self.rails.count * self.rails.basis.n_modes())
             .chain(self.vehicle_range())
@@ -503,20 +970,21 @@ impl System {
         self.static_residual(&d, &ground, &mut y, &mut dy);
         let mut r = dy[n..].to_vec();
         let scale = 1.0 + max_abs(&r);
-        // (factors, J_RS blocks) of the tangent last factorised
-        let mut current: Option<(Factors, Vec<Mat<f64>>)> = None;
+        // the rail points and their products over the modes, fixed for the whole solve
+        let pts = self.points();
+        let cap = self.capacitance(&pts);
+        // the tangent last factorised
+        let mut current: Option<Factorised> = None;
         for iteration in 1..=max_iterations {
             if current.is_none() {
-                let t = self.assemble_tangent(&d, &ground);
-                let rs: Vec<Mat<f64>> = t.subs.iter().map(|(_, _, rs)| rs.clone()).collect();
-                match self.factorise(t) {
-                    Ok(f) => current = Some((f, rs)),
+                match self.factorise_at(&pts, &cap, &d, &ground) {
+                    Ok(f) => current = Some(f),
                     Err(coordinate) => return StaticOutcome::Singular { coordinate },
                 }
             }
-            let (factors, rs) = current.as_ref().expect("factorised above");
+            let factors = current.as_ref().expect("factorised above");
             let minus_r: Vec<f64> = r.iter().map(|x| -x).collect();
-            let step = self.solve_tangent(factors, rs, &minus_r);
+            let step = self.solve_factorised(&pts, factors, &minus_r);
             if step.iter().any(|s| !s.is_finite()) {
                 let t = self.static_tangent(&d);
                 let dense = MatRef::from_row_major_slice(&t, n, n);
@@ -540,7 +1008,7 @@ impl System {
             }
             // keep the factorisation (a chord step) while a full step cuts the residual at
             // least tenfold: near the solution only the Hertz law and the gaps change the
-            // tangent, and a dense factorisation of thousands of rail modes costs seconds
+            // tangent, and a refactorisation costs the small system's LU
             if !(lam == 1.0 && norm(&dy[n..]) <= 0.1 * norm0) {
                 current = None;
             }
