@@ -839,7 +839,7 @@ mod tests {
     /// five seat rows, so nothing relies on a rigid-body structure), one with a full damping
     /// matrix, supports with gaps and without; a pad with cross terms; a wheelset on FASTSIM.
     /// `offset(j)` moves sleeper j off the uniform grid.
-    fn system(rails: usize, offset: impl Fn(usize) -> f64) -> System {
+    pub(super) fn system(rails: usize, offset: impl Fn(usize) -> f64) -> System {
         let basis = ring_basis(BAYS as f64 * BAY, 9);
         let n = basis.n_modes();
         let omega: Vec<f64> = (0..n).map(|r| 50.0 + 40.0 * r as f64).collect();
@@ -990,7 +990,7 @@ mod tests {
     }
 
     /// A state with every coordinate moving and the wheels pressed into the rails.
-    fn state(s: &System, seed: f64) -> Vec<f64> {
+    pub(super) fn state(s: &System, seed: f64) -> Vec<f64> {
         let n = s.n_dof();
         let mut y: Vec<f64> = (0..2 * n)
             .map(|k| 1e-6 * (seed + 0.37 * k as f64).sin() * if k < n { 1.0 } else { 300.0 })

@@ -1066,4 +1066,54 @@ mod tests {
         let lu = PartialPivLu::new(a.as_ref());
         assert!(lu_is_singular(a.as_ref(), &lu));
     }
+
+    /// Newton's step through the rail points equals the dense LU's, on the test track with
+    /// its rigid rail modes at omega = 0 (the shifted pairs), FASTSIM's tangent, supports
+    /// with gaps and the ground springs, on one rail and two.
+    #[test]
+    fn the_step_through_the_points_equals_the_dense_step() {
+        for rails in [1, 2] {
+            let mut s = crate::system::tests::system(rails, |_| 0.0);
+            for r in 0..s.rails.basis.n_modes() {
+                if s.rails.basis.harmonic(r) == 0 {
+                    s.rails.omega2[r] = 0.0;
+                }
+            }
+            let n = s.n_dof();
+            let d = crate::system::tests::state(&s, 0.4)[..n].to_vec();
+            let n_v = s.vehicle.n();
+            let ground: Vec<f64> = (0..n_v * n_v)
+                .map(|k| if k % (n_v + 1) == 0 { 300.0 } else { 20.0 })
+                .collect();
+            let pts = s.points();
+            assert!(
+                pts.rigid.iter().all(|r| !r.is_empty()),
+                "no rigid mode shifted"
+            );
+            let cap = s.capacitance(&pts);
+            let loc = s.local_tangent(&pts, &d, &ground);
+            let points = s
+                .factorise_points(&pts, &cap, &loc)
+                .expect("a regular tangent");
+            let t = s.dense_tangent(&pts, &loc);
+            let rs: Vec<Mat<f64>> = t.subs.iter().map(|(_, _, rs)| rs.clone()).collect();
+            let dense = s.factorise(t).expect("a regular tangent");
+            let b: Vec<f64> = (0..n).map(|k| (0.7 * k as f64 + 0.2).sin()).collect();
+            let x = s.solve_points(&pts, &points, &b);
+            let y = s.solve_tangent(&dense, &rs, &b);
+            let n_r = rails * s.rails.basis.n_modes();
+            for block in [0..n_r, n_r..s.vehicle_offset, s.vehicle_range()] {
+                let scale = y[block.clone()].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let err = block
+                    .clone()
+                    .fold(0.0f64, |m, k| m.max((x[k] - y[k]).abs()));
+                // two backward-stable LU solves of one system differ by round-off times its
+                // condition number (pads 1e8 N/m against sleepers' 1e2 rad^2/s^2: ~1e5 here)
+                assert!(
+                    err <= 1e-10 * scale,
+                    "rails={rails} {block:?}: {err} of {scale}"
+                );
+            }
+        }
+    }
 }
