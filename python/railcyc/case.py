@@ -570,10 +570,10 @@ def _modes_in_direction(case: dict, direction: str) -> int:
 def estimate_resources(case: dict) -> dict:
     """About how much memory (bytes) and time (s) building a case takes, before building it.
 
-    The largest arrays are the rail mode tables at the rail seats (modes x seats) and the dense
-    matrices of the static start (coordinates squared); the time is that of the static start's
-    right-hand-side evaluations and factorisation.  Returns ``n_rail_modes``, ``n_dof``,
-    ``memory_bytes`` and ``build_s``.
+    The largest arrays are the rail mode tables at the rail seats (modes x seats) and those of
+    the static start, which solves through the rail seats (modes x seats, and seats squared);
+    the time is that of the static start's right-hand-side evaluations and factorisation.
+    Returns ``n_rail_modes``, ``n_dof``, ``memory_bytes`` and ``build_s``.
     """
     track = case["track"]
     rails = track["rails"]
@@ -590,13 +590,19 @@ def estimate_resources(case: dict) -> dict:
     n_dof = rails * n_rail + bays * per_sleeper + 12  # the vehicle: a dozen at most
     seats = bays * rails
     tables = 3 * n_rail * seats * 5 * _F8  # shapes and slopes of 5 components at every seat
-    dense = 3 * n_dof * n_dof * _F8  # static Jacobian, its factor, the ground block
+    # static start (docs/performance.md): 6 point motions per seat and rail mode (motions, loads
+    # and a scaled copy), the small system over those points and the vehicle with its LU, and
+    # the points against each sleeper; its products over the modes and its LUs (~3 factorised)
+    # at 2 GFLOP/s
+    points = 6 * seats
+    statics = 3 * n_rail * points + 2 * (points + 12) ** 2 + points * bays * per_sleeper
     rhs_s = _RHS_S_PER_MODE_SEAT * n_rail * seats + 2e-6
-    build_s = _BUILD_RHS_PER_DOF * n_dof * rhs_s + n_dof**3 / 3e9
+    flops = 2 * n_rail * points**2 / rails + 2 * points**3
+    build_s = _BUILD_RHS_PER_DOF * n_dof * rhs_s + flops / 2e9
     return {
         "n_rail_modes": n_rail,
         "n_dof": n_dof,
-        "memory_bytes": float(tables + dense),
+        "memory_bytes": float(tables + statics * _F8),
         "build_s": float(build_s),
     }
 
