@@ -33,6 +33,14 @@ CASES = {
         "run": {"start_position_m": 30.5 * 0.6},
     },
 }
+# A short track: fewer seat motions than rail modes, so the kernel solves each Newton step
+# through the rail points (the 60-bay cases above take the dense route, which is cheaper there).
+CASES["short track, through the rail points"] = {"track": {"bays": 12}}
+CASES["short track, flexible sleepers, yawed and tractive, through the rail points"] = {
+    "track": {"bays": 12},
+    "sleeper": {"model": "flexible"},
+    "vehicle": {"yaw_angle_rad": 0.004, "traction_creepage": 0.002},
+}
 for _d in "abcdef":
     CASES[f"flexible sleepers, ballast type {_d}"] = {
         "sleeper": {"model": "flexible"},

@@ -792,19 +792,44 @@ impl System {
         s
     }
 
-    /// Factorise the tangent at d through the points; where that small system is singular
-    /// (bad input: a coordinate nothing holds), the dense route, which names the coordinate
-    /// exactly as it always has (fully pivoted LU of the substructure block or the condensed
-    /// core) at the dense route's cost, or factorises it where it is regular after all.
+    /// Whether a step through the points costs fewer operations than the dense route: per
+    /// factorisation, the LU and the substructures' condensation of each, and the products
+    /// over the modes (S once, P W Q^T per assembly). A long track with few modes per rail has
+    /// more seat motions than rail modes, and the dense core is then the smaller system.
+    fn points_pay(&self, pts: &Points) -> bool {
+        let n_m = self.rails.basis.n_modes() as f64;
+        let count = self.rails.count as f64;
+        let n_r = count * n_m;
+        let n_v = self.vehicle.n() as f64;
+        let (_, n_p) = pts.probe_offsets();
+        let n_p = n_p as f64;
+        let n_l: f64 = pts.load.iter().map(|l| l.ncols() as f64).sum();
+        let sum_q: f64 = self.subs.iter().map(|s| s.n_q() as f64).sum();
+        let seat_q: f64 = self
+            .subs
+            .iter()
+            .map(|s| (s.n_q() * 6 * s.seats.len()) as f64)
+            .sum();
+        let lu = |n: f64| 2.0 / 3.0 * n * n * n;
+        let dense = lu(n_r + n_v) + 2.0 * n_r * n_r * sum_q + 2.0 * n_m * n_m * n_p;
+        let points = lu(n_p + n_v) + 2.0 * n_p * seat_q + 2.0 * n_m * n_p * n_l / count;
+        points < dense
+    }
+
+    /// Factorise the tangent at d through the points (`s`, the capacitance). Where they do not
+    /// pay (`s` None, see `points_pay`) or that small system is singular (bad input: a
+    /// coordinate nothing holds), the dense route, which names the coordinate exactly as it
+    /// always has (fully pivoted LU of the substructure block or of the condensed core), or
+    /// factorises the tangent where it is regular after all.
     fn factorise_at(
         &self,
         pts: &Points,
-        s: &[Mat<f64>],
+        s: Option<&[Mat<f64>]>,
         d: &[f64],
         ground: &[f64],
     ) -> Result<Factorised, usize> {
         let loc = self.local_tangent(pts, d, ground);
-        if let Some(f) = self.factorise_points(pts, s, &loc) {
+        if let Some(f) = s.and_then(|s| self.factorise_points(pts, s, &loc)) {
             return Ok(Factorised::Points(f));
         }
         let t = self.dense_tangent(pts, &loc);
@@ -972,12 +997,12 @@ impl System {
         let scale = 1.0 + max_abs(&r);
         // the rail points and their products over the modes, fixed for the whole solve
         let pts = self.points();
-        let cap = self.capacitance(&pts);
+        let cap = self.points_pay(&pts).then(|| self.capacitance(&pts));
         // the tangent last factorised
         let mut current: Option<Factorised> = None;
         for iteration in 1..=max_iterations {
             if current.is_none() {
-                match self.factorise_at(&pts, &cap, &d, &ground) {
+                match self.factorise_at(&pts, cap.as_deref(), &d, &ground) {
                     Ok(f) => current = Some(f),
                     Err(coordinate) => return StaticOutcome::Singular { coordinate },
                 }
