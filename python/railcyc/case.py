@@ -590,14 +590,21 @@ def estimate_resources(case: dict) -> dict:
     n_dof = rails * n_rail + bays * per_sleeper + 12  # the vehicle: a dozen at most
     seats = bays * rails
     tables = 3 * n_rail * seats * 5 * _F8  # shapes and slopes of 5 components at every seat
-    # static start (docs/performance.md): 6 point motions per seat and rail mode (motions, loads
-    # and a scaled copy), the small system over those points and the vehicle with its LU, and
-    # the points against each sleeper; its products over the modes and its LUs (~3 factorised)
-    # at 2 GFLOP/s
-    points = 6 * seats
-    statics = 3 * n_rail * points + 2 * (points + 12) ** 2 + points * bays * per_sleeper
+    # static start (docs/performance.md), the cheaper of its two routes as the kernel picks it:
+    # 6 point motions per seat and rail mode (motions and loads, and a scaled copy) and the small
+    # system over those points and the vehicle with its LU; or the dense rail-and-vehicle core
+    # with its LU; either with the sleepers' blocks against it. Flops of the products over the
+    # modes and of the LUs (~3 factorised) at 2 GFLOP/s.
+    points, core, subs = 6 * seats, rails * n_rail + 12, bays * per_sleeper
+    statics, flops = min(
+        (
+            3 * n_rail * points + 2 * (points + 12) ** 2 + points * subs,
+            2 * n_rail * points**2 / rails + 2 * points**3,
+        ),
+        (2 * n_rail * points + 2 * core**2 + core * subs, 2 * core**3 + 6 * core**2 * subs),
+        key=lambda route: route[1],
+    )
     rhs_s = _RHS_S_PER_MODE_SEAT * n_rail * seats + 2e-6
-    flops = 2 * n_rail * points**2 / rails + 2 * points**3
     build_s = _BUILD_RHS_PER_DOF * n_dof * rhs_s + flops / 2e9
     return {
         "n_rail_modes": n_rail,
