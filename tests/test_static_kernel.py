@@ -102,14 +102,21 @@ def test_tangent_equals_finite_differences_of_the_right_hand_side(name):
     assert np.all(np.abs(tangent - fd) <= 1e-7 * scale)
 
 
-def test_a_free_vehicle_coordinate_is_bad_input_naming_its_key():
-    model = _model({"vehicle": {"primary_lateral_stiffness_n_per_m": 0.0}})
+# 60 bays take the dense route, 12 the step through the rail points (which hands a singular
+# problem to the dense route to name its free coordinate)
+ROUTES = pytest.mark.parametrize("track", [{}, {"bays": 12}], ids=["dense", "points"])
+
+
+@ROUTES
+def test_a_free_vehicle_coordinate_is_bad_input_naming_its_key(track):
+    model = _model({"track": track, "vehicle": {"primary_lateral_stiffness_n_per_m": 0.0}})
     with pytest.raises(CaseError, match=r"vehicle\.primary_lateral_stiffness_n_per_m = 0\.0"):
         static_equilibrium(model)
 
 
-def test_zero_pads_are_bad_input_naming_the_pad_stiffness():
-    model = _model({"pad": {"stiffness": [0.0] * 6}})
+@ROUTES
+def test_zero_pads_are_bad_input_naming_the_pad_stiffness(track):
+    model = _model({"track": track, "pad": {"stiffness": [0.0] * 6}})
     with pytest.raises(CaseError, match=r"pad\.stiffness = \[0\.0, "):
         static_equilibrium(model)
 
