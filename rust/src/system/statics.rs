@@ -19,7 +19,10 @@
 //! modes through D^-1 and solves a small system over the probe displacements w = Q^T q and the
 //! vehicle coordinates, the substructures condensed out of it block by block (each couples only
 //! through its seats): the cost grows with the number of seats times the modes, never with the
-//! modes squared. The dense tangent (`static_tangent`) is the same blocks multiplied out.
+//! modes squared. The dense tangent (`static_tangent`) is the same blocks multiplied out; its
+//! rail-and-vehicle core, the substructures condensed out, is factorised instead where it is
+//! the smaller system (a long track with few modes, `points_pay`) or where the small system is
+//! singular (to name the free coordinate).
 
 use faer::linalg::matmul::matmul;
 use faer::linalg::solvers::{FullPivLu, PartialPivLu, Solve};
