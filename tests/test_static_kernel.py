@@ -33,6 +33,14 @@ CASES = {
         "run": {"start_position_m": 30.5 * 0.6},
     },
 }
+# A short track: fewer seat motions than rail modes, so the kernel solves each Newton step
+# through the rail points (the 60-bay cases above take the dense route, which is cheaper there).
+CASES["short track, through the rail points"] = {"track": {"bays": 12}}
+CASES["short track, flexible sleepers, yawed and tractive, through the rail points"] = {
+    "track": {"bays": 12},
+    "sleeper": {"model": "flexible"},
+    "vehicle": {"yaw_angle_rad": 0.004, "traction_creepage": 0.002},
+}
 for _d in "abcdef":
     CASES[f"flexible sleepers, ballast type {_d}"] = {
         "sleeper": {"model": "flexible"},
@@ -94,14 +102,21 @@ def test_tangent_equals_finite_differences_of_the_right_hand_side(name):
     assert np.all(np.abs(tangent - fd) <= 1e-7 * scale)
 
 
-def test_a_free_vehicle_coordinate_is_bad_input_naming_its_key():
-    model = _model({"vehicle": {"primary_lateral_stiffness_n_per_m": 0.0}})
+# 60 bays take the dense route, 12 the step through the rail points (which hands a singular
+# problem to the dense route to name its free coordinate)
+ROUTES = pytest.mark.parametrize("track", [{}, {"bays": 12}], ids=["dense", "points"])
+
+
+@ROUTES
+def test_a_free_vehicle_coordinate_is_bad_input_naming_its_key(track):
+    model = _model({"track": track, "vehicle": {"primary_lateral_stiffness_n_per_m": 0.0}})
     with pytest.raises(CaseError, match=r"vehicle\.primary_lateral_stiffness_n_per_m = 0\.0"):
         static_equilibrium(model)
 
 
-def test_zero_pads_are_bad_input_naming_the_pad_stiffness():
-    model = _model({"pad": {"stiffness": [0.0] * 6}})
+@ROUTES
+def test_zero_pads_are_bad_input_naming_the_pad_stiffness(track):
+    model = _model({"track": track, "pad": {"stiffness": [0.0] * 6}})
     with pytest.raises(CaseError, match=r"pad\.stiffness = \[0\.0, "):
         static_equilibrium(model)
 
