@@ -1,0 +1,324 @@
+"""The hanging-sleeper impact with the residual flexibility of the truncated rail modes, in a
+time-domain prototype outside the kernel: the table of docs/validation.md, end of "A
+residual-flexibility correction instead of modes".
+
+    nice python docs/residual_impact.py    # about two minutes on one core
+
+A prototype, not railcyc: the half-track (one rail, vertical, rigid sleepers, one wheel) of
+benchmarks/numpy_baseline.py, with the unilateral ballast and a 1 mm gap under one sleeper
+(docs/model.md section 8), run from two bays before to three after that sleeper at 40 m/s
+(tests/test_standard_preset.py ``hanging_sleeper_window``, the same case).  With R = 0 it is
+checked against the kernel's run to 1e-8 in the extremes.
+
+The rail's displacement at every seat's foot point (u_x, u_z, theta_y) and at the head (u_z) is
+the retained modes plus sum_j R_ij f_j over the forces f_j at those points (the pad forces and
+the contact force), with R the residual flexibility of docs/residual_flexibility.py (the closed
+form of the ring minus the retained modes).  R is cut at 2 bays:
+
+- between seats: every pair of seats at most 2 bays apart (the pads do not move, so the cut is
+  fixed in time);
+- between the head and a seat: weight 1 up to 2 bays (1.2 m), falling as cos^2 to 0 at 3 bays
+  (1.8 m): the wheel moves, and a sharp cut would jump the contact force by ~0.4 % of the load
+  every time a seat crosses it.
+
+The pads are Kelvin-Voigt; in series with R their force would be an internal state far too fast
+for RK4 at 2e-5 s (docs/validation.md).  It is eliminated by the equivalent impedance to first
+order in frequency: with u = A q - S s the pads' relative motion from the modes and sleepers,
+the series law F = Z (u - R F - r N), Z = K + s C, gives F = Z (I + R Z)^-1 (u - r N), to first
+order F = K_eff (u - r N) + C_eff u' with K_eff = K (I + R K)^-1 and
+C_eff = (I + K R)^-1 C (I + R K)^-1 (exact statically and in the first frequency moment; the
+alternative, dropping the R F' term in F = K (u - R F) + C (u' - R F'), gives the damping
+(I + K R)^-1 C, a first-order error; ``variant="drop"`` runs it).  The rate of the head load's
+coupling, C_eff r N', is dropped: N' is not known inside a stage.
+
+The contact is then implicit: with F = F_0 - K_eff r N (F_0 the pad forces of the modes and
+sleepers), the head's vertical motion is Phi_h q - R_hh N - r^T F, so the penetration is
+delta = delta_0 - c N with c = R_hh - r^T K_eff r (the head's residual compliance with the seats
+near the wheel coupled through R), and N = k_H delta^1.5 is one scalar equation per stage,
+solved by Newton in delta (convex: monotone from delta_0).
+
+The static start is solved from the same right-hand side (accelerations zero).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+import warnings
+from pathlib import Path
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
+import scipy.optimize  # noqa: E402
+
+_ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(_ROOT / "benchmarks"))
+sys.path.insert(0, str(_ROOT / "docs"))
+
+from numpy_baseline import NumpyTrack, section_matrix  # noqa: E402
+from residual_flexibility import residual_flexibility  # noqa: E402
+
+from railcyc.case import resolve_case  # noqa: E402
+from railcyc.model import build_model  # noqa: E402
+from railcyc.simulate import Simulation  # noqa: E402
+
+BAY_M = 0.6
+SPEED = 40.0
+GAP_M = 1e-3
+W_Z, PSI_Y = 1, 3  # axis components of the vertical plane
+
+
+def impact_case(user: dict) -> tuple[dict, int]:
+    """The case of tests/test_standard_preset.py ``hanging_sleeper_window``: the hanging
+    sleeper in the middle of the ring, the static start five bays before it."""
+    bays = user["track"]["bays"]
+    j = bays // 2
+    x_sleeper = (j + 0.5) * BAY_M
+    user = {k: dict(v) if isinstance(v, dict) else v for k, v in user.items()}
+    user["run"] = {"speed_m_per_s": SPEED, "record_every": 5, "start_position_m": x_sleeper - 3.0}
+    user["ballast"] = {"gap": [{"sleeper": j, "gap_m": GAP_M}]}
+    return resolve_case(user), j
+
+
+def window_extremes(time_s: np.ndarray, force: np.ndarray, static: float) -> tuple:
+    t = time_s - 5 * BAY_M / SPEED
+    window = (t >= -2 * BAY_M / SPEED) & (t <= 3 * BAY_M / SPEED)
+    f = force[window] / static
+    return float(f.max()), float(f.min())
+
+
+class ResidualTrack(NumpyTrack):
+    """The baseline's half-track with the unilateral ballast and, with ``model``, the residual
+    flexibility R of its truncated modes at the seats and the head (``model=None``: R = 0)."""
+
+    def __init__(
+        self,
+        spec: dict,
+        model=None,
+        seat_radius_bays: int = 2,
+        head_radius_m: float = 2 * BAY_M,
+        head_taper_m: float = BAY_M,
+        variant: str = "first-order",
+        grid_m: float = 1e-4,
+    ) -> None:
+        super().__init__(spec)
+        n = self.n_sub
+        self.x_seat = np.array([s["seat_x_m"][0] for s in spec["substructures"]])
+        self.k_pad = np.kron(np.eye(n), self.pad_k)  # (6n, 6n)
+        self.c_pad = np.kron(np.eye(n), self.pad_c)
+        self.with_r = model is not None
+        self.head_radius_m, self.head_taper_m = head_radius_m, head_taper_m
+        t_foot = section_matrix(-float(spec["rails"]["foot_below_axis_m"]))
+        self.t_foot = t_foot
+        if not self.with_r:
+            self.k_eff, self.c_eff = self.k_pad, self.c_pad
+            self.r_hh = 0.0
+            return
+        # between seats: R (axis) -> foot components, pairs at most seat_radius_bays apart
+        r_axis = residual_flexibility(model, self.x_seat, self.x_seat)  # (n, n, 5, 5)
+        idx = np.arange(n)
+        bays_apart = np.abs(np.subtract.outer(idx, idx))
+        bays_apart = np.minimum(bays_apart, n - bays_apart)
+        keep = bays_apart <= seat_radius_bays
+        r_pp = np.einsum("ia,pqab,jb->piqj", t_foot, r_axis * keep[:, :, None, None], t_foot)
+        self.r_pp = r_pp.reshape(6 * n, 6 * n)
+        eye = np.eye(6 * n)
+        right = np.linalg.inv(eye + self.r_pp @ self.k_pad)
+        left = np.linalg.inv(eye + self.k_pad @ self.r_pp)
+        self.k_eff = self.k_pad @ right
+        if variant == "first-order":
+            self.c_eff = left @ self.c_pad @ right
+        elif variant == "drop":
+            self.c_eff = left @ self.c_pad
+        else:
+            raise ValueError(f"variant must be 'first-order' or 'drop', got {variant!r}")
+        # between the head (vertical force) and a seat at signed distance d = x_seat - x_head:
+        # the foot motion per unit axis force w_z at the head, tabulated on a fine grid
+        reach = head_radius_m + head_taper_m
+        self.grid = np.arange(-reach - 2 * grid_m, reach + 2 * grid_m, grid_m)
+        col = residual_flexibility(model, self.grid, np.zeros(1))[:, 0, :, W_Z]  # (n_d, 5)
+        self.head_table = col @ t_foot.T  # (n_d, 6) foot components
+        self.r_hh = float(residual_flexibility(model, np.zeros(1), np.zeros(1))[0, 0, W_Z, W_Z])
+
+    def head_coupling(self, x_c: float) -> np.ndarray:
+        """r (6n,): the seats' foot motion per unit vertical axis force at the head at x_c."""
+        r = np.zeros((self.n_sub, 6))
+        if not self.with_r:
+            return r.ravel()
+        d = np.mod(self.x_seat - x_c + 0.5 * self.length, self.length) - 0.5 * self.length
+        a = np.abs(d)
+        near = np.flatnonzero(a < self.head_radius_m + self.head_taper_m)
+        weight = np.where(
+            a[near] <= self.head_radius_m,
+            1.0,
+            np.cos(0.5 * math.pi * (a[near] - self.head_radius_m) / self.head_taper_m) ** 2,
+        )
+        for c in (0, 2, 4):  # u_x, u_z, theta_y: what the vertical plane moves at the foot
+            r[near, c] = weight * np.interp(d[near], self.grid, self.head_table[:, c])
+        return r.ravel()
+
+    def forces(self, t: float, y: np.ndarray):
+        """The pad forces F (n, 6) (on the sleeper; -F on the rail), the normal force N, the
+        penetration, and the parts the right-hand side needs."""
+        n = self.n_dof
+        d, v = y[:n], y[n:]
+        q, qv = d[: self.n_rail], v[: self.n_rail]
+        s = d[self.sub_slice].reshape(self.n_sub, self.n_q)
+        sv = v[self.sub_slice].reshape(self.n_sub, self.n_q)
+        x = d[self.veh_slice]
+        u = self.foot @ q - np.einsum("sik,sk->si", self.seat_shapes, s).ravel()
+        u_v = self.foot @ qv - np.einsum("sik,sk->si", self.seat_shapes, sv).ravel()
+        f0 = self.k_eff @ u + self.c_eff @ u_v
+        x_c = float(np.mod(self.x0 + self.wheel_offset[0] + self.speed * t, self.length))
+        phi_c = self.shapes(x_c)[0]  # (n_modes, 5)
+        head = self.t_head @ phi_c.T  # (6, n_modes)
+        r = self.head_coupling(x_c)
+        k_r = self.k_eff @ r
+        u_wheel = self.attach[0] @ x
+        delta0 = head[2] @ q - u_wheel[2] - r @ f0
+        c = self.r_hh - r @ k_r
+        delta = self.solve_contact(delta0, c)
+        normal = self.k_h * delta**1.5
+        f_pad = (f0 - k_r * normal).reshape(self.n_sub, 6)
+        return f_pad, normal, delta, head
+
+    def solve_contact(self, delta0: float, c: float) -> float:
+        """delta > 0 with delta + c k_H delta^1.5 = delta0 (0 if delta0 <= 0): Newton from
+        delta0, monotone (the left side is convex and increasing)."""
+        if delta0 <= 0.0:
+            return 0.0
+        if c == 0.0:
+            return delta0
+        a = c * self.k_h
+        delta = delta0
+        for _ in range(50):
+            root = math.sqrt(delta)
+            step = (delta + a * delta * root - delta0) / (1.0 + 1.5 * a * root)
+            delta -= step
+            if abs(step) <= 1e-14 * delta0:
+                return delta
+        raise RuntimeError("the contact's Newton iteration did not converge")
+
+    def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
+        n = self.n_dof
+        d, v = y[:n], y[n:]
+        q, qv = d[: self.n_rail], v[: self.n_rail]
+        s = d[self.sub_slice].reshape(self.n_sub, self.n_q)
+        sv = v[self.sub_slice].reshape(self.n_sub, self.n_q)
+        x, xv = d[self.veh_slice], v[self.veh_slice]
+        f_pad, normal, _, head = self.forces(t, y)
+        self.last_normal = np.array([normal])
+        f_rail = self.rail_gravity - self.foot.T @ f_pad.ravel() - head[2] * normal
+        f_sub = self.sub_gravity + np.einsum("sik,si->sk", self.seat_shapes, f_pad)
+        # unilateral ballast (docs/model.md 8), as the baseline
+        c = np.einsum("sbk,sk->sb", self.comp, s)
+        c_v = np.einsum("sbk,sk->sb", self.comp, sv)
+        linear = self.k_b * (c - self.gap) + self.c_b * c_v
+        f_b = np.where(
+            self.unilateral,
+            np.where(c > self.gap, np.maximum(linear, 0.0), 0.0),
+            self.k_b * c + self.c_b * c_v,
+        )
+        f_sub -= np.einsum("sbk,sb->sk", self.comp, f_b)
+        f_veh = self.static_force + self.attach[0][2] * normal
+        acc = np.empty(n)
+        acc[: self.n_rail] = f_rail - self.omega2 * q - self.rail_damping * qv
+        acc[self.sub_slice] = (
+            f_sub - self.sub_omega2 * s - np.einsum("sij,sj->si", self.sub_damping, sv)
+        ).ravel()
+        acc[self.veh_slice] = self.m_inv @ (f_veh - self.v_damping @ xv - self.v_stiffness @ x)
+        return np.concatenate([v, acc])
+
+    def rail_at_contact(self, t: float, y: np.ndarray) -> float:
+        """The rail head's vertical displacement at the contact: modes + R."""
+        f_pad, normal, _, head = self.forces(t, y)
+        x_c = float(np.mod(self.x0 + self.wheel_offset[0] + self.speed * t, self.length))
+        r = self.head_coupling(x_c)
+        return float(head[2] @ y[: self.n_rail] - self.r_hh * normal - r @ f_pad.ravel())
+
+    def static_state(self, y0: np.ndarray) -> np.ndarray:
+        """Displacements with every acceleration zero (velocities zero), from y0's."""
+        n = self.n_dof
+
+        def residual(d):
+            return self.rhs(0.0, np.r_[d, np.zeros(n)])[n:]
+
+        sol = scipy.optimize.root(residual, y0[:n], method="hybr", options={"xtol": 1e-14})
+        scale = np.abs(residual(y0[:n] * 0.0)).max()
+        assert np.abs(sol.fun).max() < 1e-9 * scale, np.abs(sol.fun).max()
+        return np.r_[sol.x, np.zeros(n)]
+
+
+def kernel_run(user: dict):
+    """The kernel's hanging-sleeper run: (extremes, static load, static rail displacement at
+    the contact, the simulation) as in tests/test_standard_preset.py."""
+    case, _ = impact_case(user)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        sim = Simulation(case)
+    state = np.array(sim.core.state)
+    out = sim.run(10 * BAY_M / SPEED)
+    static = float(sim.static_contact["normal_force_n"][0])
+    ext = window_extremes(out["time_s"], out["normal_force_n"][:, 0], static)
+    u_rail = float(sim.static_contact["rail_displacement_at_contact_m"][0])
+    return ext, static, u_rail, sim, state, out
+
+
+def prototype_run(user: dict, with_r: bool, **kwargs):
+    """The prototype's run of the same case: (extremes, static load, static rail displacement
+    at the contact, kernel check of R = 0 (relative), seconds per step of the R part and of the
+    rest)."""
+    case, _ = impact_case(user)
+    model = build_model(case)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        sim = Simulation(case, check_stability=False)
+    h = sim.time_step_s
+    y_kernel = np.array(sim.core.state)
+    spec = model.kernel_spec(state=y_kernel, time_step_s=h, record_every=1)
+    spec["vehicle"]["static_force"] = np.asarray(sim.static_force, float)
+    track = ResidualTrack(spec, model if with_r else None, **kwargs)
+    y = track.static_state(y_kernel)
+    static_state_diff = float(np.abs(y - y_kernel).max() / np.abs(y_kernel).max())
+    _, static, _, _ = track.forces(0.0, y)
+    track.rhs(0.0, y)
+    static = float(track.last_normal[0])
+    u_rail = track.rail_at_contact(0.0, y)
+    steps = round(10 * BAY_M / SPEED / h)
+    record = 5
+    times, forces = [], []
+    for i in range(steps):
+        t = i * h
+        k1 = track.rhs(t, y)
+        if i % record == 0:
+            times.append(t)
+            forces.append(track.last_normal[0])
+        k2 = track.rhs(t + 0.5 * h, y + 0.5 * h * k1)
+        k3 = track.rhs(t + 0.5 * h, y + 0.5 * h * k2)
+        k4 = track.rhs(t + h, y + h * k3)
+        y = y + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    ext = window_extremes(np.array(times), np.array(forces), static)
+    return {
+        "extremes": ext,
+        "static_n": static,
+        "rail_m": u_rail,
+        "static_state_vs_kernel": static_state_diff,
+        "n_modes": track.n_modes,
+        "time_step_s": h,
+        "track": track,
+        "state": y,
+    }
+
+
+if __name__ == "__main__":
+    t0 = time.perf_counter()
+    half = {"track": {"rails": 1, "bays": 60}}
+    paper = {"preset": "paper", **half}
+    k_ext, k_static, k_rail, *_ = kernel_run(paper)
+    p = prototype_run(paper, with_r=False)
+    print("R = 0 against the kernel:", k_ext, p["extremes"], p["static_state_vs_kernel"])
+    print(f"wall {time.perf_counter() - t0:.0f} s")
