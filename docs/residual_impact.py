@@ -103,13 +103,22 @@ class ResidualTrack(NumpyTrack):
         head_radius_m: float = 2 * BAY_M,
         head_taper_m: float = BAY_M,
         variant: str = "first-order",
+        eff_radius_bays: int | None = None,
         grid_m: float = 1e-4,
     ) -> None:
         super().__init__(spec)
+        self.spec = spec
         n = self.n_sub
         self.x_seat = np.array([s["seat_x_m"][0] for s in spec["substructures"]])
-        self.k_pad = np.kron(np.eye(n), self.pad_k)  # (6n, 6n)
-        self.c_pad = np.kron(np.eye(n), self.pad_c)
+        # the pad components the vertical plane moves (u_x, u_z, theta_y at the foot; the
+        # sleepers' seats move in u_z only): the others' relative motion is zero, so are
+        # their forces and R there, and the pad matrices are kept on these rows only
+        moved = (np.abs(self.foot).reshape(n, 6, -1).max(axis=(0, 2)) > 0.0) | (
+            np.abs(self.seat_shapes).max(axis=(0, 2)) > 0.0
+        )
+        self.act = np.flatnonzero(np.tile(moved, n))
+        self.k_pad = np.kron(np.eye(n), self.pad_k)[np.ix_(self.act, self.act)]
+        self.c_pad = np.kron(np.eye(n), self.pad_c)[np.ix_(self.act, self.act)]
         self.with_r = model is not None
         self.head_radius_m, self.head_taper_m = head_radius_m, head_taper_m
         t_foot = section_matrix(-float(spec["rails"]["foot_below_axis_m"]))
@@ -125,8 +134,8 @@ class ResidualTrack(NumpyTrack):
         bays_apart = np.minimum(bays_apart, n - bays_apart)
         keep = bays_apart <= seat_radius_bays
         r_pp = np.einsum("ia,pqab,jb->piqj", t_foot, r_axis * keep[:, :, None, None], t_foot)
-        self.r_pp = r_pp.reshape(6 * n, 6 * n)
-        eye = np.eye(6 * n)
+        self.r_pp = r_pp.reshape(6 * n, 6 * n)[np.ix_(self.act, self.act)]
+        eye = np.eye(self.act.size)
         right = np.linalg.inv(eye + self.r_pp @ self.k_pad)
         left = np.linalg.inv(eye + self.k_pad @ self.r_pp)
         self.k_eff = self.k_pad @ right
@@ -136,10 +145,17 @@ class ResidualTrack(NumpyTrack):
             self.c_eff = left @ self.c_pad
         else:
             raise ValueError(f"variant must be 'first-order' or 'drop', got {variant!r}")
+        if eff_radius_bays is not None:
+            # K_eff and C_eff are dense (inverses of banded matrices) but decay: a kernel would
+            # apply them banded, cut at eff_radius_bays like R
+            per_seat = self.act // 6
+            band = bays_apart[np.ix_(per_seat, per_seat)] <= eff_radius_bays
+            self.k_eff, self.c_eff = self.k_eff * band, self.c_eff * band
         # between the head (vertical force) and a seat at signed distance d = x_seat - x_head:
         # the foot motion per unit axis force w_z at the head, tabulated on a fine grid
         reach = head_radius_m + head_taper_m
         self.grid = np.arange(-reach - 2 * grid_m, reach + 2 * grid_m, grid_m)
+        self.grid_m = grid_m
         col = residual_flexibility(model, self.grid, np.zeros(1))[:, 0, :, W_Z]  # (n_d, 5)
         self.head_table = col @ t_foot.T  # (n_d, 6) foot components
         self.r_hh = float(residual_flexibility(model, np.zeros(1), np.zeros(1))[0, 0, W_Z, W_Z])
@@ -157,8 +173,13 @@ class ResidualTrack(NumpyTrack):
             1.0,
             np.cos(0.5 * math.pi * (a[near] - self.head_radius_m) / self.head_taper_m) ** 2,
         )
-        for c in (0, 2, 4):  # u_x, u_z, theta_y: what the vertical plane moves at the foot
-            r[near, c] = weight * np.interp(d[near], self.grid, self.head_table[:, c])
+        # linear interpolation in the table (0.1 mm grid: R's kink at d = 0, the shear
+        # deflection, is resolved to 1e-4 of the bay)
+        u = (d[near] - self.grid[0]) / self.grid_m
+        i = u.astype(int)
+        frac = (u - i)[:, None]
+        table = self.head_table
+        r[near] = weight[:, None] * ((1.0 - frac) * table[i] + frac * table[i + 1])
         return r.ravel()
 
     def forces(self, t: float, y: np.ndarray):
@@ -172,18 +193,21 @@ class ResidualTrack(NumpyTrack):
         x = d[self.veh_slice]
         u = self.foot @ q - np.einsum("sik,sk->si", self.seat_shapes, s).ravel()
         u_v = self.foot @ qv - np.einsum("sik,sk->si", self.seat_shapes, sv).ravel()
-        f0 = self.k_eff @ u + self.c_eff @ u_v
+        a = self.act
+        f0 = self.k_eff @ u[a] + self.c_eff @ u_v[a]
         x_c = float(np.mod(self.x0 + self.wheel_offset[0] + self.speed * t, self.length))
         phi_c = self.shapes(x_c)[0]  # (n_modes, 5)
         head = self.t_head @ phi_c.T  # (6, n_modes)
-        r = self.head_coupling(x_c)
+        r = self.head_coupling(x_c)[a]
         k_r = self.k_eff @ r
         u_wheel = self.attach[0] @ x
         delta0 = head[2] @ q - u_wheel[2] - r @ f0
         c = self.r_hh - r @ k_r
         delta = self.solve_contact(delta0, c)
         normal = self.k_h * delta**1.5
-        f_pad = (f0 - k_r * normal).reshape(self.n_sub, 6)
+        f_pad = np.zeros(6 * self.n_sub)
+        f_pad[a] = f0 - k_r * normal
+        f_pad = f_pad.reshape(self.n_sub, 6)
         return f_pad, normal, delta, head
 
     def solve_contact(self, delta0: float, c: float) -> float:
@@ -314,11 +338,155 @@ def prototype_run(user: dict, with_r: bool, **kwargs):
     }
 
 
-if __name__ == "__main__":
+def time_parts(p: dict, repeats: int = 2000) -> tuple:
+    """Seconds per right-hand side evaluation: the R part (the head coupling, the coupled pads'
+    matrices beyond the pads' own diagonal, the contact's Newton) and the baseline's whole
+    right-hand side (modes, pads, sleepers, wheel) at the same state."""
+    tr, y = p["track"], p["state"]
+    base = NumpyTrack(tr.spec)
+    u = tr.foot @ y[: tr.n_rail]
+    u_a = u[tr.act]
     t0 = time.perf_counter()
+    for i in range(repeats):
+        x_c = tr.x0 + 1e-4 * i
+        r = tr.head_coupling(x_c)[tr.act]
+        f0 = tr.k_eff @ u_a + tr.c_eff @ u_a
+        k_r = tr.k_eff @ r
+        tr.solve_contact(1e-4 - r @ f0, tr.r_hh - r @ k_r)
+    t_r = (time.perf_counter() - t0) / repeats
+    t0 = time.perf_counter()
+    for i in range(repeats):
+        base.rhs(1e-6 * i, y)
+    t_modal = (time.perf_counter() - t0) / repeats
+    return t_r, t_modal
+
+
+def static_table(contents: dict) -> None:
+    """The static start (gravity off, no gap, the 100 kN wheel load): the rail head's vertical
+    displacement at the contact, the modes alone (the kernel's static start) and + R (the
+    prototype's), against the default's."""
+    positions = {"over a sleeper": 25.5 * BAY_M, "mid-span": 25.0 * BAY_M}
+    users = {"default": {"preset": "standard", "track": {"rails": 1, "bays": 60}}}
+    users.update(contents)
+    cells = {label: [] for label in users}
+    default = {}
+    for w, x in positions.items():
+        for label, user in users.items():
+            user = {k: dict(v) if isinstance(v, dict) else v for k, v in user.items()}
+            user["run"] = {"gravity_m_per_s2": 0.0, "start_position_m": x, "speed_m_per_s": SPEED}
+            case = resolve_case(user)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)
+                sim = Simulation(case, check_stability=False)
+            kernel = float(sim.static_contact["rail_displacement_at_contact_m"][0])
+            if label == "default":
+                default[w] = kernel
+                cells[label].append(f"{1e3 * kernel:.5f} mm")
+                continue
+            model = build_model(case)
+            y0 = np.array(sim.core.state)
+            spec = model.kernel_spec(state=y0, time_step_s=sim.time_step_s, record_every=1)
+            spec["vehicle"]["static_force"] = np.asarray(sim.static_force, float)
+            tr = ResidualTrack(spec, model)
+            y = tr.static_state(y0)
+            tr.rhs(0.0, y)
+            assert abs(tr.last_normal[0] / 1e5 - 1.0) < 1e-9  # the wheel load stays 100 kN
+            with_r = tr.rail_at_contact(0.0, y)
+            rel = [100 * (v / default[w] - 1.0) for v in (kernel, with_r)]
+            cells[label].append(f"{rel[0]:+.2f} %, {rel[1]:+.3f} %")
+    print("Static start, gravity off, no gap: the rail head's vertical displacement at the")
+    print("contact under the 100 kN wheel load; the default's, and the others' relative to it:")
+    print()
+    print("| rail modes | " + " | ".join(f"{w}: modes, + R" for w in positions) + " |")
+    print("|---|" + "---|" * len(positions))
+    for label, row in cells.items():
+        print(f"| {label} | " + " | ".join(row) + " |")
+    print(flush=True)
+
+
+def main() -> None:
+    t_start = time.perf_counter()
     half = {"track": {"rails": 1, "bays": 60}}
     paper = {"preset": "paper", **half}
+    contents = {
+        "paper's 101 modes": paper,
+        "51 modes": {**paper, "rail": {"modes_vertical": 51}},
+        "3 kHz cut-off": {**paper, "rail": {"max_frequency_hz": 3000.0}},
+    }
+    default_ext, _, default_rail, *_ = kernel_run({"preset": "standard", **half})
+    refs = {
+        "default (713)": default_ext,
+        "2x (1425)": (1.03777, 0.95593),
+        "4x (2849)": (1.03799, 0.95633),
+    }
+    # R = 0 is the kernel (same case, same modes, same step)
     k_ext, k_static, k_rail, *_ = kernel_run(paper)
-    p = prototype_run(paper, with_r=False)
-    print("R = 0 against the kernel:", k_ext, p["extremes"], p["static_state_vs_kernel"])
-    print(f"wall {time.perf_counter() - t0:.0f} s")
+    p0 = prototype_run(paper, with_r=False)
+    dev = max(abs(a / b - 1.0) for a, b in zip(p0["extremes"], k_ext))
+    print(f"R = 0 against the kernel, paper's 101 modes: extremes {p0['extremes']} against")
+    print(f"{k_ext}: largest relative difference {dev:.1e}")
+    assert dev < 1e-8, dev
+    print()
+    print("Hanging-sleeper impact (half-track, 60 bays, 1 mm, 40 m/s), max and min contact force")
+    print("over the static load; change against the default and the largest against 2x and 4x")
+    print("the default's modes (% of the static load); static rail head displacement at the")
+    print(f"contact against the default's {1e3 * default_rail:.5f} mm:")
+    print()
+    print(
+        "| rail modes | R | max / static | min / static | change against the default: max, min"
+        " | largest change against 2x, 4x | static rail displacement [mm] (against the default)"
+        " | s per run |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
+
+    def row(label, modes, with_r, ext, rail, wall):
+        d = [100 * (e - r) for e, r in zip(ext, refs["default (713)"])]
+        finer = ("2x (1425)", "4x (2849)")
+        worst = max(abs(e - r) for ref in finer for e, r in zip(ext, refs[ref]))
+        print(
+            f"| {label} ({modes}) | {with_r} | {ext[0]:.5f} | {ext[1]:.5f} | "
+            f"{d[0]:+.3f} %, {d[1]:+.3f} % | {100 * worst:.3f} % | "
+            f"{1e3 * rail:.5f} ({100 * (rail / default_rail - 1):+.2f} %) | {wall:.0f} |",
+            flush=True,
+        )
+
+    row("default", 713, "no (kernel)", default_ext, default_rail, 0)
+    runs = {}
+    for label, user in contents.items():
+        t0 = time.perf_counter()
+        ext, _, rail, sim, *_ = kernel_run(user)
+        wall = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        p = prototype_run(user, with_r=True)
+        runs[label] = p
+        n_modes = p["n_modes"]
+        row(label, n_modes, "no (kernel)", ext, rail, wall)
+        row(label, n_modes, "+ R", p["extremes"], p["rail_m"], time.perf_counter() - t0)
+    print()
+    static_table(contents)
+
+    print("The approximations, paper's 101 modes + R:")
+    print()
+    print("| variant | max / static | min / static | change against the table's run: max, min |")
+    print("|---|---|---|---|")
+    ref = runs["paper's 101 modes"]["extremes"]
+    variants = {
+        "R F' dropped instead of first order (damping (I + K R)^-1 C)": {"variant": "drop"},
+        "K_eff, C_eff applied banded, cut at 2 bays": {"eff_radius_bays": 2},
+        "head coupling taper 1.2 - 2.4 m instead of 1.2 - 1.8 m": {"head_taper_m": 2 * BAY_M},
+    }
+    for name, kwargs in variants.items():
+        ext = prototype_run(paper, with_r=True, **kwargs)["extremes"]
+        d = [100 * (e - r) for e, r in zip(ext, ref)]
+        print(f"| {name} | {ext[0]:.5f} | {ext[1]:.5f} | {d[0]:+.3f} %, {d[1]:+.3f} % |")
+    print()
+
+    t_r, t_modal = time_parts(runs["paper's 101 modes"])
+    print("Per right-hand side evaluation (numpy, paper's 101 modes): the R part")
+    print(f"{1e6 * t_r:.0f} us, the baseline's whole right-hand side {1e6 * t_modal:.0f} us")
+    print(f"(ratio {t_r / t_modal:.2f})")
+    print(f"wall {time.perf_counter() - t_start:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
