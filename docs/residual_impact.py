@@ -2,7 +2,8 @@
 time-domain prototype outside the kernel: the table of docs/validation.md, end of "A
 residual-flexibility correction instead of modes".
 
-    nice python docs/residual_impact.py    # about two minutes on one core
+    nice python docs/residual_impact.py            # about a minute on one core
+    nice python docs/residual_impact.py converged  # the static start with 4x the default's modes
 
 A prototype, not railcyc: the half-track (one rail, vertical, rigid sleepers, one wheel) of
 benchmarks/numpy_baseline.py, with the unilateral ballast and a 1 mm gap under one sleeper
@@ -285,7 +286,9 @@ def kernel_run(user: dict):
         warnings.simplefilter("ignore", UserWarning)
         sim = Simulation(case)
     state = np.array(sim.core.state)
+    t0 = time.perf_counter()
     out = sim.run(10 * BAY_M / SPEED)
+    sim.wall_per_step_s = (time.perf_counter() - t0) / round(10 * BAY_M / SPEED / sim.time_step_s)
     static = float(sim.static_contact["normal_force_n"][0])
     ext = window_extremes(out["time_s"], out["normal_force_n"][:, 0], static)
     u_rail = float(sim.static_contact["rail_displacement_at_contact_m"][0])
@@ -361,6 +364,23 @@ def time_parts(p: dict, repeats: int = 2000) -> tuple:
     return t_r, t_modal
 
 
+def converged_static() -> None:
+    """The kernel's static start with 4x the default's modes, the same loads as
+    ``static_table`` (about two minutes: a dense solve of 2849 modes)."""
+    from test_standard_preset import _harmonics
+
+    user = {"preset": "standard", "track": {"rails": 1, "bays": 60}}
+    n = _harmonics(user)["vertical"]
+    for w, x in {"over a sleeper": 25.5 * BAY_M, "mid-span": 25.0 * BAY_M}.items():
+        run = {"gravity_m_per_s2": 0.0, "start_position_m": x, "speed_m_per_s": SPEED}
+        case = resolve_case({**user, "rail": {"modes_vertical": 8 * n}, "run": run})
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            sim = Simulation(case, check_stability=False)
+        u = float(sim.static_contact["rail_displacement_at_contact_m"][0])
+        print(f"4x the default's harmonics, {w}: {1e3 * u:.5f} mm")
+
+
 def static_table(contents: dict) -> None:
     """The static start (gravity off, no gap, the 100 kN wheel load): the rail head's vertical
     displacement at the contact, the modes alone (the kernel's static start) and + R (the
@@ -413,14 +433,14 @@ def main() -> None:
         "51 modes": {**paper, "rail": {"modes_vertical": 51}},
         "3 kHz cut-off": {**paper, "rail": {"max_frequency_hz": 3000.0}},
     }
-    default_ext, _, default_rail, *_ = kernel_run({"preset": "standard", **half})
+    default_ext, _, default_rail, default_sim, *_ = kernel_run({"preset": "standard", **half})
     refs = {
         "default (713)": default_ext,
         "2x (1425)": (1.03777, 0.95593),
         "4x (2849)": (1.03799, 0.95633),
     }
     # R = 0 is the kernel (same case, same modes, same step)
-    k_ext, k_static, k_rail, *_ = kernel_run(paper)
+    k_ext, k_static, k_rail, paper_sim, *_ = kernel_run(paper)
     p0 = prototype_run(paper, with_r=False)
     dev = max(abs(a / b - 1.0) for a, b in zip(p0["extremes"], k_ext))
     print(f"R = 0 against the kernel, paper's 101 modes: extremes {p0['extremes']} against")
@@ -462,6 +482,10 @@ def main() -> None:
         n_modes = p["n_modes"]
         row(label, n_modes, "no (kernel)", ext, rail, wall)
         row(label, n_modes, "+ R", p["extremes"], p["rail_m"], time.perf_counter() - t0)
+    # the default's own modes + R: what R still adds where the modes have converged
+    t0 = time.perf_counter()
+    p = prototype_run({"preset": "standard", **half}, with_r=True)
+    row("default", p["n_modes"], "+ R", p["extremes"], p["rail_m"], time.perf_counter() - t0)
     print()
     static_table(contents)
 
@@ -484,9 +508,18 @@ def main() -> None:
     t_r, t_modal = time_parts(runs["paper's 101 modes"])
     print("Per right-hand side evaluation (numpy, paper's 101 modes): the R part")
     print(f"{1e6 * t_r:.0f} us, the baseline's whole right-hand side {1e6 * t_modal:.0f} us")
-    print(f"(ratio {t_r / t_modal:.2f})")
+    print(f"(ratio {t_r / t_modal:.2f}). The kernel's runs (busy machine):")
+    for label, sim in (("the default", default_sim), ("the paper's 101 modes", paper_sim)):
+        print(
+            f"  {label}: {1e6 * sim.wall_per_step_s:.1f} us per step of {sim.time_step_s:.3g} s,"
+            f" {1e6 * sim.wall_per_step_s / sim.time_step_s * 1e-6:.2f} s per simulated second"
+        )
     print(f"wall {time.perf_counter() - t_start:.0f} s")
 
 
 if __name__ == "__main__":
-    main()
+    if sys.argv[1:] == ["converged"]:
+        sys.path.insert(0, str(_ROOT / "tests"))
+        converged_static()
+    else:
+        main()
