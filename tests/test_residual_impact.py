@@ -1,7 +1,7 @@
-"""The time-domain prototype of docs/residual_impact.py (the half-track with the residual
-flexibility R of its truncated modes, docs/validation.md "A residual-flexibility correction
-instead of modes"): with R = 0 it is the numpy baseline, and with R its static start no longer
-depends on how many modes the rail keeps."""
+"""The time-domain prototype of docs/residual_impact.py, the half-track with the residual
+flexibility R of its truncated modes (docs/validation.md,
+"A residual-flexibility correction instead of modes"): with R = 0 it is the numpy baseline, and
+with R its static start no longer depends on how many modes the rail keeps."""
 
 import sys
 import warnings
