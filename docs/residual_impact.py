@@ -343,8 +343,8 @@ def prototype_run(user: dict, with_r: bool, **kwargs):
 
 def time_parts(p: dict, repeats: int = 2000) -> tuple:
     """Seconds per right-hand side evaluation: the R part (the head coupling, the coupled pads'
-    matrices beyond the pads' own diagonal, the contact's Newton) and the baseline's whole
-    right-hand side (modes, pads, sleepers, wheel) at the same state."""
+    K_eff and C_eff applied densely, the contact's Newton) and the baseline's whole right-hand
+    side (modes, pads, sleepers, wheel) at the same state."""
     tr, y = p["track"], p["state"]
     base = NumpyTrack(tr.spec)
     u = tr.foot @ y[: tr.n_rail]
@@ -434,6 +434,9 @@ def main() -> None:
         "3 kHz cut-off": {**paper, "rail": {"max_frequency_hz": 3000.0}},
     }
     default_ext, _, default_rail, default_sim, *_ = kernel_run({"preset": "standard", **half})
+    # twice and four times the default's harmonics: the kernel's runs of the first table of
+    # docs/validation.md, "Convergence of the standard preset" (docs/standard_convergence.py,
+    # minutes), quoted
     refs = {
         "default (713)": default_ext,
         "2x (1425)": (1.03777, 0.95593),
