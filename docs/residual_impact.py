@@ -104,11 +104,15 @@ class ResidualTrack(NumpyTrack):
         head_radius_m: float = 2 * BAY_M,
         head_taper_m: float = BAY_M,
         variant: str = "first-order",
+        lagged_rate: bool = False,
         eff_radius_bays: int | None = None,
         grid_m: float = 1e-4,
     ) -> None:
         super().__init__(spec)
         self.spec = spec
+        # lagged_rate: keep the head load's rate term C_eff r N' with N' from the previous
+        # step's difference (set by the integration loop); otherwise dropped
+        self.lagged_rate, self.normal_rate = lagged_rate, 0.0
         n = self.n_sub
         self.x_seat = np.array([s["seat_x_m"][0] for s in spec["substructures"]])
         # the pad components the vertical plane moves (u_x, u_z, theta_y at the foot; the
@@ -201,6 +205,8 @@ class ResidualTrack(NumpyTrack):
         head = self.t_head @ phi_c.T  # (6, n_modes)
         r = self.head_coupling(x_c)[a]
         k_r = self.k_eff @ r
+        if self.lagged_rate:
+            f0 = f0 - (self.c_eff @ r) * self.normal_rate
         u_wheel = self.attach[0] @ x
         delta0 = head[2] @ q - u_wheel[2] - r @ f0
         c = self.r_hh - r @ k_r
@@ -318,9 +324,13 @@ def prototype_run(user: dict, with_r: bool, **kwargs):
     steps = round(10 * BAY_M / SPEED / h)
     record = 5
     times, forces = [], []
+    previous = static
     for i in range(steps):
         t = i * h
         k1 = track.rhs(t, y)
+        if track.lagged_rate:  # N' over the last step, for this step's stages from k2 on
+            track.normal_rate = (track.last_normal[0] - previous) / h
+            previous = track.last_normal[0]
         if i % record == 0:
             times.append(t)
             forces.append(track.last_normal[0])
@@ -501,6 +511,7 @@ def main() -> None:
         "R F' dropped instead of first order (damping (I + K R)^-1 C)": {"variant": "drop"},
         "K_eff, C_eff applied banded, cut at 2 bays": {"eff_radius_bays": 2},
         "head coupling taper 1.2 - 2.4 m instead of 1.2 - 1.8 m": {"head_taper_m": 2 * BAY_M},
+        "the head load's rate term C_eff r N' kept, N' lagged a step": {"lagged_rate": True},
     }
     for name, kwargs in variants.items():
         ext = prototype_run(paper, with_r=True, **kwargs)["extremes"]
