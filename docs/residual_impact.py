@@ -1,8 +1,8 @@
 """The hanging-sleeper impact with the residual flexibility of the truncated rail modes, in a
-time-domain prototype outside the kernel: the table of docs/validation.md, end of "A
-residual-flexibility correction instead of modes".
+time-domain prototype outside the kernel: the tables at the end of docs/validation.md,
+"A residual-flexibility correction instead of modes".
 
-    nice python docs/residual_impact.py            # about a minute on one core
+    nice python docs/residual_impact.py            # about two minutes on one core
     nice python docs/residual_impact.py converged  # the static start with 4x the default's modes
 
 A prototype, not railcyc: the half-track (one rail, vertical, rigid sleepers, one wheel) of
@@ -30,7 +30,8 @@ order F = K_eff (u - r N) + C_eff u' with K_eff = K (I + R K)^-1 and
 C_eff = (I + K R)^-1 C (I + R K)^-1 (exact statically and in the first frequency moment; the
 alternative, dropping the R F' term in F = K (u - R F) + C (u' - R F'), gives the damping
 (I + K R)^-1 C, a first-order error; ``variant="drop"`` runs it).  The rate of the head load's
-coupling, C_eff r N', is dropped: N' is not known inside a stage.
+coupling, C_eff r N', is dropped: N' is not known inside a stage (``lagged_rate=True`` keeps it
+with N' from the previous step).
 
 The contact is then implicit: with F = F_0 - K_eff r N (F_0 the pad forces of the modes and
 sleepers), the head's vertical motion is Phi_h q - R_hh N - r^T F, so the penetration is
@@ -292,9 +293,7 @@ def kernel_run(user: dict):
         warnings.simplefilter("ignore", UserWarning)
         sim = Simulation(case)
     state = np.array(sim.core.state)
-    t0 = time.perf_counter()
     out = sim.run(10 * BAY_M / SPEED)
-    sim.wall_per_step_s = (time.perf_counter() - t0) / round(10 * BAY_M / SPEED / sim.time_step_s)
     static = float(sim.static_contact["normal_force_n"][0])
     ext = window_extremes(out["time_s"], out["normal_force_n"][:, 0], static)
     u_rail = float(sim.static_contact["rail_displacement_at_contact_m"][0])
@@ -468,7 +467,7 @@ def main() -> None:
     print(
         "| rail modes | R | max / static | min / static | change against the default: max, min"
         " | largest change against 2x, 4x | static rail displacement [mm] (against the default)"
-        " | s per run |"
+        " | wall s (busy machine) |"
     )
     print("|---|---|---|---|---|---|---|---|")
 
@@ -479,7 +478,7 @@ def main() -> None:
         print(
             f"| {label} ({modes}) | {with_r} | {ext[0]:.5f} | {ext[1]:.5f} | "
             f"{d[0]:+.3f} %, {d[1]:+.3f} % | {100 * worst:.3f} % | "
-            f"{1e3 * rail:.5f} ({100 * (rail / default_rail - 1):+.2f} %) | {wall:.0f} |",
+            f"{1e3 * rail:.5f} ({100 * (rail / default_rail - 1):+.2f} %) | {wall:.1f} |",
             flush=True,
         )
 
@@ -522,11 +521,18 @@ def main() -> None:
     t_r, t_modal = time_parts(runs["paper's 101 modes"])
     print("Per right-hand side evaluation (numpy, paper's 101 modes): the R part")
     print(f"{1e6 * t_r:.0f} us, the baseline's whole right-hand side {1e6 * t_modal:.0f} us")
-    print(f"(ratio {t_r / t_modal:.2f}). The kernel's runs (busy machine):")
-    for label, sim in (("the default", default_sim), ("the paper's 101 modes", paper_sim)):
+    print(f"(ratio {t_r / t_modal:.2f}). The kernel, the fastest of 5 alternating runs of 0.03 s:")
+    sims = {"the default": default_sim, "the paper's 101 modes": paper_sim}
+    best = dict.fromkeys(sims, math.inf)
+    for _ in range(5):
+        for label, sim in sims.items():
+            t0 = time.perf_counter()
+            sim.run(0.03)
+            best[label] = min(best[label], (time.perf_counter() - t0) / (0.03 / sim.time_step_s))
+    for label, sim in sims.items():
         print(
-            f"  {label}: {1e6 * sim.wall_per_step_s:.1f} us per step of {sim.time_step_s:.3g} s,"
-            f" {1e6 * sim.wall_per_step_s / sim.time_step_s * 1e-6:.2f} s per simulated second"
+            f"  {label}: {1e6 * best[label]:.1f} us per step of {sim.time_step_s:.3g} s,"
+            f" {best[label] / sim.time_step_s:.2f} s per simulated second"
         )
     print(f"wall {time.perf_counter() - t_start:.0f} s")
 
