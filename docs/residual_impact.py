@@ -301,9 +301,10 @@ def kernel_run(user: dict):
 
 
 def prototype_run(user: dict, with_r: bool, **kwargs):
-    """The prototype's run of the same case: (extremes, static load, static rail displacement
-    at the contact, kernel check of R = 0 (relative), seconds per step of the R part and of the
-    rest)."""
+    """The prototype's run of the same case from its own static start, recorded as the kernel
+    records it (every 5 steps): a dict of the extremes, the static load and rail displacement
+    at the contact, the static start's difference from the kernel's, the track and the final
+    state."""
     case, _ = impact_case(user)
     model = build_model(case)
     with warnings.catch_warnings():
@@ -316,7 +317,6 @@ def prototype_run(user: dict, with_r: bool, **kwargs):
     track = ResidualTrack(spec, model if with_r else None, **kwargs)
     y = track.static_state(y_kernel)
     static_state_diff = float(np.abs(y - y_kernel).max() / np.abs(y_kernel).max())
-    _, static, _, _ = track.forces(0.0, y)
     track.rhs(0.0, y)
     static = float(track.last_normal[0])
     u_rail = track.rail_at_contact(0.0, y)
