@@ -2,7 +2,7 @@
 process, best of 5 x 20,000 steps of stepping-thread CPU (benchmarks/NOTES.md).
 
     python benchmarks/vehicle_record.py
-    PYTHONPATH=benchmarks/.build/<commit>/ python benchmarks/vehicle_record.py   # another build
+    # another build: PYTHONPATH set to the package folder `run.py --compare REF` caches
 """
 
 from __future__ import annotations
