@@ -20,9 +20,9 @@ Defaults: the two-rail rigid-sleeper track of preset "standard" against the
     same track with the paper's 101 modes per direction (preset "paper"), per simulated second.
 B3  cost per step against the rail modes (modes_vertical 25..400) and the bays (10..240).
 Levers: the previous kernel (built from git) against the new one.
-Compare: `--compare REF` measures only B1 and B2, the new kernel against the kernel of git REF,
-    alternating in one run, and writes that section of BENCHMARKS.md (after a change of the
-    kernel: the tree against the commit before it).
+Compare: `--compare REF` measures only B1, rigid2, B2 and standard, the new kernel against the
+    kernel of git REF, alternating in one run, and writes that section of BENCHMARKS.md (after a
+    change of the kernel: the tree against the commit before it).
 Memory: peak resident memory of runs of different length (chunks recorded and dropped).
 """
 
@@ -327,7 +327,8 @@ def main() -> None:
     ap.add_argument(
         "--compare",
         metavar="REF",
-        help="only B1 and B2, this tree against the kernel of git REF (a section of --out)",
+        help="B1, rigid2, B2 and standard only, this tree against the kernel of git REF "
+        "(a section of --out)",
     )
     ap.add_argument("--worker", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -464,19 +465,26 @@ COMPARE_TITLE = "## This kernel against an earlier one, in one run"
 
 
 def compare(ref: str, quick: bool, out: Path) -> None:
-    """B1 and B2 for this tree and for the kernel of git `ref`, alternating (new, old, new,
-    old) so that both see the same machine load; the best of each is reported. The ratio is of
-    the CPU time of the stepping thread: on a shared machine the wall time also counts the
-    waits for a core."""
+    """B1, rigid2, B2 and standard for this tree and for the kernel of git `ref`, alternating
+    (new, old, new, old) so that both see the same machine load; the best of each is reported.
+    The ratio is of the CPU time of the stepping thread: on a shared machine the wall time also
+    counts the waits for a core."""
     r = Runner(build_before(ref))
     info = machine()
-    steps = {"B1": 5_000 if quick else 20_000, "B2": 500 if quick else 4_000}
+    steps = {
+        "B1": 5_000 if quick else 20_000,
+        "rigid2": 1_000 if quick else 8_000,
+        "B2": 500 if quick else 4_000,
+        "standard": 300 if quick else 2_000,
+    }
     rounds = 2 if quick else 3
     best: dict = {}
     for _ in range(rounds):
         for case, n in steps.items():
             for build in ("new", "before"):
-                res = r.run({"kind": "kernel", "case": case, "steps": n, "reps": 2}, build)
+                job = {"kind": "kernel", "case": case, "steps": n, "reps": 2}
+                # the standard preset runs at its own step (1.8e-5 s)
+                res = r.run({**job, "own_step": case == "standard"}, build)
                 print(f"  {case} {build:6s} {us(res):>8s} us/step wall", flush=True)
                 key = (case, build)
                 if key not in best or res["cpu_per_step"] < best[key]["cpu_per_step"]:
