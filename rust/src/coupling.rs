@@ -227,6 +227,31 @@ fn per_mode_and_lane<const K: usize>(
     (mode, at, coef)
 }
 
+/// The entries reordered so that consecutive ones add to different transform points: in mode
+/// order, the modes of one harmonic (sine and cosine, bending and shear) follow each other and
+/// add to the same two points, so each entry's read-modify-write waited for the store of the
+/// one before. Entry e is put in layer k when k entries before it touch its points; the layers
+/// follow one another, each in mode order (consecutive harmonics, distinct points).
+fn spread_points<const K: usize>(entries: Entries<K>) -> Entries<K> {
+    let (mode, at, coef) = entries;
+    let mut seen: std::collections::HashMap<[usize; 2], usize> = Default::default();
+    let layer: Vec<usize> = at
+        .iter()
+        .map(|&[p, m]| {
+            let count = seen.entry([p.min(m), p.max(m)]).or_insert(0);
+            *count += 1;
+            *count - 1
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..mode.len()).collect();
+    order.sort_by_key(|&e| (layer[e], e));
+    (
+        order.iter().map(|&e| mode[e]).collect(),
+        order.iter().map(|&e| at[e]).collect(),
+        order.iter().map(|&e| coef[e]).collect(),
+    )
+}
+
 impl Synthesis {
     /// work[at] += k q_mode + c v_mode at both points of every entry.
     #[inline]
@@ -633,7 +658,7 @@ impl FastPlan {
                     ];
                     (r, part.lane, at, coef)
                 });
-                let (mode, at, coef) = per_mode_and_lane(synthesis);
+                let (mode, at, coef) = spread_points(per_mode_and_lane(synthesis));
                 rg.synthesis = Synthesis { mode, at, coef };
                 let analysis = unfold.into_iter().map(|(r, j, [c, s])| {
                     let part = rg.scatter_parts[j];
