@@ -234,6 +234,7 @@ impl System {
                 &rails.omega2,
                 contact.creep_max_frequency_hz,
             )?,
+            at_m: None,
         };
         let (a1, b1) = contact.hertz.semi_axes_m(1.0);
         let kalker = kalker_coefficients(a1, b1, contact.poisson_ratio).ok();
@@ -598,13 +599,20 @@ trait RailHead {
 struct TableHead {
     harmonics: Harmonics,
     table: ComponentTable,
+    /// The point the table is set to (None before the first): the wheels of a wheelset sit at
+    /// the same x on their two rails, so the second finds the table ready.
+    at_m: Option<f64>,
 }
 
 impl RailHead for TableHead {
     #[inline]
     fn locate(&mut self, basis: &CyclicBasis, x: f64) {
+        if self.at_m == Some(x) {
+            return;
+        }
         basis.harmonics_at(x, &mut self.harmonics);
         self.table.set_point(&self.harmonics);
+        self.at_m = Some(x);
     }
     #[inline]
     fn vertical(&self, _: &CyclicBasis, q: &[f64]) -> f64 {
