@@ -268,7 +268,44 @@ impl Synthesis {
     }
 }
 
+impl Synthesis {
+    /// `apply` for two rails with the same terms, the second's `shift` entries further on:
+    /// the same operations in the same order for each rail, one pass over the table.
+    #[inline]
+    fn apply_twins(&self, q: [&[f64]; 2], v: [&[f64]; 2], shift: usize, work: &mut [Complex<f64>]) {
+        let n = self.mode.len();
+        let (at, coef) = (&self.at[..n], &self.coef[..n]);
+        let ([q0, q1], [v0, v1]) = (q, v);
+        for e in 0..n {
+            let r = self.mode[e];
+            let (x0, y0, x1, y1) = (q0[r], v0[r], q1[r], v1[r]);
+            let [kp, km, cp, cm] = coef[e];
+            let [p, m] = at[e];
+            work[p] += kp * x0 + cp * y0;
+            work[m] += km * x0 + cm * y0;
+            work[p + shift] += kp * x1 + cp * y1;
+            work[m + shift] += km * x1 + cm * y1;
+        }
+    }
+}
+
 impl Analysis {
+    /// `apply` for two rails with the same terms (see `Synthesis::apply_twins`).
+    #[inline]
+    fn apply_twins(&self, out: &[Complex<f64>], shift: usize, f0: &mut [f64], f1: &mut [f64]) {
+        let n = self.mode.len();
+        let (at, coef) = (&self.at[..n], &self.coef[..n]);
+        for e in 0..n {
+            let [a, b] = coef[e];
+            let [p, m] = at[e];
+            let r = self.mode[e];
+            let (yp, ym) = (out[p], out[m]);
+            f0[r] += (a.re * yp.re + a.im * yp.im) + (b.re * ym.re + b.im * ym.im);
+            let (yp, ym) = (out[p + shift], out[m + shift]);
+            f1[r] += (a.re * yp.re + a.im * yp.im) + (b.re * ym.re + b.im * ym.im);
+        }
+    }
+
     /// f_mode += coef . Y at both points of every entry.
     #[inline]
     fn apply(&self, out: &[Complex<f64>], f: &mut [f64]) {
@@ -369,6 +406,19 @@ struct RailGrid {
     analysis: Analysis,
     /// F per moving row at every slot (scratch).
     seat_force: Vec<f64>,
+    /// The rail whose transforms this rail's pass does too.
+    twin: Option<Twin>,
+    /// Whether the transforms of this rail are done by its twin's pass.
+    twin_done: bool,
+}
+
+/// A second rail with the same transform terms, `gather_shift` and `scatter_shift` entries
+/// further on in the group's buffers.
+#[derive(Clone, Copy, Debug)]
+struct Twin {
+    rail: usize,
+    gather_shift: usize,
+    scatter_shift: usize,
 }
 
 #[derive(Clone, Debug)]
@@ -627,15 +677,20 @@ impl FastPlan {
                 occupied,
                 analysis: Analysis::default(),
                 seat_force: vec![0.0; moving.len() * n_pts],
+                twin: None,
+                twin_done: false,
             });
         }
         // lanes: in each group the gather signals of its rails pairwise, the same for the
         // scatter signals
         for (gi, dft) in dfts.into_iter().enumerate() {
             let members: Vec<usize> = (0..n_rails).filter(|&r| rail_group[r] == gi).collect();
-            let n_gather: usize = members.iter().map(|&r| rail_signals[r].0).sum();
-            let n_scatter: usize = members.iter().map(|&r| rail_signals[r].1).sum();
-            let (lg, ls) = (n_gather.div_ceil(2), n_scatter.div_ceil(2));
+            // each rail's signals start a lane of their own (a rail never shares a lane with the
+            // next), so two rails of the same model have the same layout one after the other
+            let (lg, ls): (usize, usize) = (
+                members.iter().map(|&r| rail_signals[r].0.div_ceil(2)).sum(),
+                members.iter().map(|&r| rail_signals[r].1.div_ceil(2)).sum(),
+            );
             let (mut kg, mut ks) = (0, 0);
             for &r in &members {
                 let rank = (0..r).filter(|&k| grids[k].is_some()).count();
@@ -673,8 +728,41 @@ impl FastPlan {
                 });
                 let (mode, at, coef) = per_mode_and_lane(analysis);
                 rg.analysis = Analysis { mode, at, coef };
-                kg += ng;
-                ks += ns;
+                kg += ng.next_multiple_of(2);
+                ks += ns.next_multiple_of(2);
+            }
+            // a rail whose transform terms are those of the group's first rail, shifted by
+            // whole lanes, is done in the same pass (the tables are read once for both)
+            if let [r0, r1] = members[..] {
+                let (a, b) = (
+                    plan.rails[r0].as_ref().expect("grid rail"),
+                    plan.rails[r1].as_ref().expect("grid rail"),
+                );
+                let n_pts = dft.n_points();
+                let shift = |x: &[[usize; 2]], y: &[[usize; 2]], by: usize| {
+                    x.len() == y.len()
+                        && x.iter()
+                            .zip(y)
+                            .all(|(p, q)| q[0] == p[0] + by && q[1] == p[1] + by)
+                };
+                let (gs, ss) = (
+                    a.gather_parts.len().div_ceil(2) * n_pts,
+                    a.scatter_parts.len().div_ceil(2) * n_pts,
+                );
+                let same = a.synthesis.mode == b.synthesis.mode
+                    && a.synthesis.coef == b.synthesis.coef
+                    && shift(&a.synthesis.at, &b.synthesis.at, gs)
+                    && a.analysis.mode == b.analysis.mode
+                    && a.analysis.coef == b.analysis.coef
+                    && shift(&a.analysis.at, &b.analysis.at, ss);
+                if same {
+                    plan.rails[r0].as_mut().expect("grid rail").twin = Some(Twin {
+                        rail: r1,
+                        gather_shift: gs,
+                        scatter_shift: ss,
+                    });
+                    plan.rails[r1].as_mut().expect("grid rail").twin_done = true;
+                }
             }
             plan.groups.push(GridGroup {
                 gather: dft.buffers(lg),
@@ -696,12 +784,21 @@ impl FastPlan {
         }
         for (rail, rg) in self.rails.iter().enumerate() {
             let Some(rg) = rg else { continue };
-            let (q, qv) = (
-                &d[rail * n_modes..(rail + 1) * n_modes],
-                &v[rail * n_modes..(rail + 1) * n_modes],
-            );
-            rg.synthesis
-                .apply(q, qv, &mut self.groups[rg.group].gather.data);
+            let work = &mut self.groups[rg.group].gather.data;
+            match rg.twin {
+                _ if rg.twin_done => {}
+                Some(t) => rg.synthesis.apply_twins(
+                    [rail_modes(d, rail, n_modes), rail_modes(d, t.rail, n_modes)],
+                    [rail_modes(v, rail, n_modes), rail_modes(v, t.rail, n_modes)],
+                    t.gather_shift,
+                    work,
+                ),
+                None => rg.synthesis.apply(
+                    rail_modes(d, rail, n_modes),
+                    rail_modes(v, rail, n_modes),
+                    work,
+                ),
+            }
         }
         for g in &mut self.groups {
             g.dft.transform(&mut g.gather);
@@ -838,9 +935,36 @@ impl FastPlan {
         }
         for (rail, rg) in self.rails.iter().enumerate() {
             let Some(rg) = rg else { continue };
-            let f = &mut force[rail * n_modes..(rail + 1) * n_modes];
-            rg.analysis.apply(&self.groups[rg.group].scatter.data, f);
+            let out = &self.groups[rg.group].scatter.data;
+            match rg.twin {
+                _ if rg.twin_done => {}
+                Some(t) => {
+                    // the two rails' modal forces are disjoint ranges of `force`
+                    let (lo, hi) = (rail.min(t.rail), rail.max(t.rail));
+                    let (a, b) = force.split_at_mut(hi * n_modes);
+                    let (f_lo, f_hi) =
+                        (&mut a[lo * n_modes..(lo + 1) * n_modes], &mut b[..n_modes]);
+                    let (f0, f1) = if rail < t.rail {
+                        (f_lo, f_hi)
+                    } else {
+                        (f_hi, f_lo)
+                    };
+                    rg.analysis.apply_twins(out, t.scatter_shift, f0, f1);
+                }
+                None => rg
+                    .analysis
+                    .apply(out, &mut force[rail * n_modes..(rail + 1) * n_modes]),
+            }
         }
+    }
+
+    /// Rails whose transforms are done in the pass of another rail of the same terms.
+    pub fn twin_rails(&self) -> usize {
+        self.rails
+            .iter()
+            .flatten()
+            .filter(|rg| rg.twin_done)
+            .count()
     }
 
     /// Ground supports of every substructure.
@@ -893,6 +1017,12 @@ impl FastPlan {
             );
         }
     }
+}
+
+/// The modal coordinates of one rail.
+#[inline]
+fn rail_modes(x: &[f64], rail: usize, n_modes: usize) -> &[f64] {
+    &x[rail * n_modes..(rail + 1) * n_modes]
 }
 
 /// (a . p, a . q, b . p, b . q) in one pass.

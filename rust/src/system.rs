@@ -1015,6 +1015,9 @@ mod tests {
         let mut fast = system(rails, offset);
         let n = reference.n_dof();
         assert_eq!(fast.general_seats(), general);
+        // two rails on the grid share the transform pass (the test covers that path)
+        let on_grid = rails * BAYS > general;
+        assert_eq!(fast.plan.twin_rails(), usize::from(rails == 2 && on_grid));
         for (seed, t) in [(0.3, 0.0), (1.7, 0.0123), (-2.2, 0.5)] {
             let y = state(&reference, seed);
             let (mut a, mut b) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
