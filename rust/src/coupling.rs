@@ -18,6 +18,9 @@
 //! - scatter: one more FFT of h over the slots, whose output gives the modal forces
 //!   (`GridDft::analysis_terms`).
 //!
+//! Two rails of the same model (the same terms, each rail's signals in lanes of its own) take
+//! the gather's and the scatter's passes over the modes together, reading each term once.
+//!
 //! A slot without a seat carries no force. Seats off the grid take the general path in
 //! `System`, the pad law evaluated per seat with the shapes tabulated at the seat
 //! (`PointTable`).
