@@ -240,6 +240,7 @@ impl System {
                 &rails.omega2,
                 contact.creep_max_frequency_hz,
             )?,
+            at_m: None,
         };
         let (a1, b1) = contact.hertz.semi_axes_m(1.0);
         let kalker = kalker_coefficients(a1, b1, contact.poisson_ratio).ok();
@@ -604,13 +605,20 @@ trait RailHead {
 struct TableHead {
     harmonics: Harmonics,
     table: ComponentTable,
+    /// The point the table is set to (None before the first): the wheels of a wheelset sit at
+    /// the same x on their two rails, so the second finds the table ready.
+    at_m: Option<f64>,
 }
 
 impl RailHead for TableHead {
     #[inline]
     fn locate(&mut self, basis: &CyclicBasis, x: f64) {
+        if self.at_m == Some(x) {
+            return;
+        }
         basis.harmonics_at(x, &mut self.harmonics);
         self.table.set_point(&self.harmonics);
+        self.at_m = Some(x);
     }
     #[inline]
     fn vertical(&self, _: &CyclicBasis, q: &[f64]) -> f64 {
@@ -1029,6 +1037,9 @@ mod tests {
         let mut fast = system(rails, offset);
         let n = reference.n_dof();
         assert_eq!(fast.general_seats(), general);
+        // two rails on the grid share the transform pass (the test covers that path)
+        let on_grid = rails * BAYS > general;
+        assert_eq!(fast.plan.twin_rails(), usize::from(rails == 2 && on_grid));
         for (seed, t) in [(0.3, 0.0), (1.7, 0.0123), (-2.2, 0.5)] {
             let y = state(&reference, seed);
             let (mut a, mut b) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
