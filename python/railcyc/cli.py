@@ -252,7 +252,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
 
     sweep = sub.add_parser("sweep", help="run a grid of cases in parallel (or on a cluster)")
-    sweep.add_argument("sweep", help="sweep file (TOML: base, duration_s, workers, [grid])")
+    sweep.add_argument(
+        "sweep", help="sweep file (TOML: base, duration_s, workers, case_time_limit_s, [grid])"
+    )
     sweep.add_argument("--out", required=True, help="output folder, one sub-folder per case")
     sweep.add_argument(
         "--workers", type=int, help="processes on this machine (default: one per core)"
