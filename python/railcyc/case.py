@@ -542,12 +542,14 @@ class ImplausibleCaseWarning(UserWarning):
 
 #: Bytes per double.
 _F8 = 8
-#: Kernel cost per rail mode and rail seat in one right-hand-side evaluation (s), and the
-#: evaluations the static start and the stability check take per coordinate, measured on the
-#: paper's case (60 bays, 303 modes: 19 us a right-hand side, 2.9 s to build): enough for
-#: "about", not for a schedule.
-_RHS_S_PER_MODE_SEAT = 5e-10
-_BUILD_RHS_PER_DOF = 60
+#: Kernel cost of one right-hand-side evaluation per rail mode (all rails) and per rail seat
+#: (s), and the evaluations the stability check's Arnoldi iteration takes (at most about 2e4
+#: measured), from the kernel's cost per step (BENCHMARKS.md: the default 166 us, rigid2 51 us,
+#: four evaluations a step; the build itself, Simulation() without the check, took 0.03-0.12 s
+#: for the presets, 0.02-0.6 s the check): enough for "about", not for a schedule.
+_RHS_S_PER_MODE = 6e-9
+_RHS_S_PER_SEAT = 6e-8
+_STABILITY_RHS = 20000
 
 
 def _branch_wavenumber(omega: float, branch) -> float:
@@ -600,7 +602,8 @@ def estimate_resources(case: dict) -> dict:
 
     The largest arrays are the rail mode tables at the rail seats (modes x seats) and those of
     the static start, which solves through the rail seats (modes x seats, and seats squared);
-    the time is that of the static start's right-hand-side evaluations and factorisation.
+    the time is that of the stability check's right-hand-side evaluations and of the static
+    start's products and factorisation.
     Returns ``n_rail_modes``, ``n_dof``, ``memory_bytes`` and ``build_s``.
     """
     track = case["track"]
@@ -630,8 +633,8 @@ def estimate_resources(case: dict) -> dict:
         (2 * n_rail * points + 2 * core**2 + core * subs, 2 * core**3 + 6 * core**2 * subs),
         key=lambda route: route[1],
     )
-    rhs_s = _RHS_S_PER_MODE_SEAT * n_rail * seats + 2e-6
-    build_s = _BUILD_RHS_PER_DOF * n_dof * rhs_s + flops / 2e9
+    rhs_s = _RHS_S_PER_MODE * rails * n_rail + _RHS_S_PER_SEAT * seats + 2e-6
+    build_s = _STABILITY_RHS * rhs_s + flops / 2e9
     return {
         "n_rail_modes": n_rail,
         "n_dof": n_dof,
