@@ -105,6 +105,20 @@ class NumpyTrack:
             + np.sin(kx)[:, :, None] * self.sin_coef[None]
         )
 
+    def ballast_forces(self, s: np.ndarray, sv: np.ndarray) -> np.ndarray:
+        """Generalised forces of the ground supports on the sleepers (n_sub, n_q) at sleeper
+        coordinates s and rates sv: unilateral supports push only across a closed gap
+        (docs/model.md 8)."""
+        c = np.einsum("sbk,sk->sb", self.comp, s)
+        c_v = np.einsum("sbk,sk->sb", self.comp, sv)
+        linear = self.k_b * (c - self.gap) + self.c_b * c_v
+        f_b = np.where(
+            self.unilateral,
+            np.where(c > self.gap, np.maximum(linear, 0.0), 0.0),
+            self.k_b * c + self.c_b * c_v,
+        )
+        return np.einsum("sbk,sb->sk", self.comp, f_b)
+
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         n = self.n_dof
         d, v = y[:n], y[n:]
@@ -129,16 +143,7 @@ class NumpyTrack:
         f_sub += np.einsum("sik,si->sk", self.seat_shapes, f_pad)
         f_rail -= self.foot.T @ f_pad.ravel()
 
-        # unilateral ballast (docs/model.md 8)
-        c = np.einsum("sbk,sk->sb", self.comp, s)
-        c_v = np.einsum("sbk,sk->sb", self.comp, sv)
-        linear = self.k_b * (c - self.gap) + self.c_b * c_v
-        f_b = np.where(
-            self.unilateral,
-            np.where(c > self.gap, np.maximum(linear, 0.0), 0.0),
-            self.k_b * c + self.c_b * c_v,
-        )
-        f_sub -= np.einsum("sbk,sb->sk", self.comp, f_b)
+        f_sub -= self.ballast_forces(s, sv)
 
         # wheels on the rail head (docs/model.md 7): Hertz, normal force only
         x_c = np.mod(self.x0 + self.wheel_offset + self.speed * t, self.length)

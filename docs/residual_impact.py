@@ -246,16 +246,7 @@ class ResidualTrack(NumpyTrack):
         self.last_normal = np.array([normal])
         f_rail = self.rail_gravity - self.foot.T @ f_pad.ravel() - head[2] * normal
         f_sub = self.sub_gravity + np.einsum("sik,si->sk", self.seat_shapes, f_pad)
-        # unilateral ballast (docs/model.md 8), as the baseline
-        c = np.einsum("sbk,sk->sb", self.comp, s)
-        c_v = np.einsum("sbk,sk->sb", self.comp, sv)
-        linear = self.k_b * (c - self.gap) + self.c_b * c_v
-        f_b = np.where(
-            self.unilateral,
-            np.where(c > self.gap, np.maximum(linear, 0.0), 0.0),
-            self.k_b * c + self.c_b * c_v,
-        )
-        f_sub -= np.einsum("sbk,sb->sk", self.comp, f_b)
+        f_sub -= self.ballast_forces(s, sv)  # the baseline's unilateral ballast
         f_veh = self.static_force + self.attach[0][2] * normal
         acc = np.empty(n)
         acc[: self.n_rail] = f_rail - self.omega2 * q - self.rail_damping * qv
