@@ -10,7 +10,7 @@ from railcyc.case import resolve_case
 from railcyc.cli import main
 from railcyc.errors import CaseError
 from railcyc.model import build_model
-from railcyc.simulate import _kernel, static_equilibrium
+from railcyc.simulate import _kernel, check_rails_held, static_equilibrium
 
 # Smaller rails than the paper's (the oracle costs n_dof right-hand sides per Newton step); the
 # track, sleepers, pads, ballast, vehicle and contact are the presets'.
@@ -178,3 +178,22 @@ def test_frequency_domain_track_equals_the_kernel_tangent_at_the_static_state(us
     difference = tangent[:n_t, :n_t] + k_track + hertz
     # two assemblies of the same sums in different orders: round-off of the largest entry
     assert np.abs(difference).max() <= 1e-11 * np.abs(k_track).max()
+
+
+@pytest.mark.parametrize("component, direction", [(1, "lateral"), (2, "vertical"), (3, "torsion")])
+def test_a_pad_that_leaves_a_rail_direction_free_is_refused_before_the_static_solve(
+    component, direction
+):
+    # a zero pad stiffness in the component that holds the rail's rigid ring mode: refused by
+    # the structural check at once, with the message the kernel's solve gives after factorising
+    # (the kernel finds the roll case too: with the lateral pad alone the rail rolls about its
+    # foot)
+    stiffness = [40e6, 40e6, 300e6, 225e3, 225e3, 150e3]
+    stiffness[component] = 0.0
+    model = _model({"track": {"bays": 12}, "pad": {"stiffness": stiffness}})
+    with pytest.raises(CaseError, match=rf"pad\.stiffness = .*rail 0's {direction} mode n = 0"):
+        check_rails_held(model)
+    with pytest.raises(CaseError, match=r"pad\.stiffness = .*the static problem is singular"):
+        static_equilibrium(model)
+    held = _model({"track": {"bays": 12}})
+    check_rails_held(held)  # the default pads hold every direction

@@ -20,7 +20,13 @@ from .case import check_plausible, check_resources
 from .errors import CaseError, DivergenceError, check_count, check_finite_number
 from .model import Model, build_model, probes
 
-__all__ = ["Simulation", "static_equilibrium", "rk4_stability_bound", "StabilityReport"]
+__all__ = [
+    "Simulation",
+    "static_equilibrium",
+    "check_rails_held",
+    "rk4_stability_bound",
+    "StabilityReport",
+]
 
 #: Records kept per wheel, in the kernel's order (docs/case-format.md channel names).
 WHEEL_CHANNELS = tuple(_core.wheel_channels())
@@ -75,6 +81,23 @@ def _singular_static_error(model: Model, coordinate: int) -> CaseError:
         "expected pads (and ballast) that hold the rails and sleepers in every direction "
         "(stiffnesses > 0)"
     )
+
+
+#: The pad component (x, y, z, then rotations) that holds a rail's rigid ring mode in each
+#: direction. Torsion needs the pad's roll stiffness: the lateral one alone leaves the rail free
+#: to roll about its foot (a lateral shift and a roll together).
+_RIGID_MODE_HOLDER = {"vertical": 2, "lateral": 1, "torsion": 3}
+
+
+def check_rails_held(model: Model) -> None:
+    """Before any work: a rail direction whose rigid ring mode (0 Hz) no pad stiffness holds
+    makes the static problem singular. The kernel's static solve finds that too, but only after
+    factorising (minutes for the largest cases); this says it at once, with the same message."""
+    k = [float(v) for v in model.case["pad"]["stiffness"]]
+    basis = model.basis
+    for r in np.flatnonzero(np.asarray(basis.frequency_hz) == 0.0):
+        if k[_RIGID_MODE_HOLDER[str(basis.direction[r])]] == 0.0:
+            raise _singular_static_error(model, int(r))
 
 
 def static_equilibrium(model: Model) -> tuple[np.ndarray, np.ndarray]:
@@ -325,6 +348,7 @@ class Simulation:
             return
         static_force = self.model.vehicle.static_force(self.model.gravity_m_per_s2)
         if run["start"] == "static":
+            check_rails_held(self.model)
             d, static_force = static_equilibrium(self.model)
         else:
             d = np.zeros(self.n_dof_from_model())
