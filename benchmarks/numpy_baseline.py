@@ -127,7 +127,7 @@ class NumpyTrack:
             d[self.sub_slice].reshape(self.n_sub, self.n_q),
             v[self.sub_slice].reshape(self.n_sub, self.n_q),
         )
-        x, xv = d[self.veh_slice], v[self.veh_slice]
+        x = d[self.veh_slice]
 
         f_rail = self.rail_gravity.copy()
         f_sub = self.sub_gravity.copy()
@@ -159,8 +159,20 @@ class NumpyTrack:
         f_veh += np.einsum("wik,wi->k", self.attach, on_wheel)
         f_rail -= np.einsum("wim,wi->m", head, on_wheel)
 
+        return self.state_rate(y, f_rail, f_sub, f_veh)
+
+    def state_rate(self, y, f_rail, f_sub, f_veh) -> np.ndarray:
+        """y' from the generalised forces on the rail modes, the sleepers (n_sub, n_q) and the
+        vehicle: each part's own modal stiffness, damping and mass added here."""
+        n = y.size // 2
+        d, v = y[:n], y[n:]
+        s = d[self.sub_slice].reshape(self.n_sub, self.n_q)
+        sv = v[self.sub_slice].reshape(self.n_sub, self.n_q)
+        x, xv = d[self.veh_slice], v[self.veh_slice]
         acc = np.empty(n)
-        acc[: self.n_rail] = f_rail - self.omega2 * q - self.rail_damping * qv
+        acc[: self.n_rail] = (
+            f_rail - self.omega2 * d[: self.n_rail] - self.rail_damping * v[: self.n_rail]
+        )
         acc[self.sub_slice] = (
             f_sub - self.sub_omega2 * s - np.einsum("sij,sj->si", self.sub_damping, sv)
         ).ravel()

@@ -638,21 +638,28 @@ def closed_form_check() -> None:
     model = build_model(case)
     x = np.array([0.3, 0.9, 2.1, 6.0])
     g = ring_flexibility(model.rail, model.length_m, x, x, ("vertical", "lateral", "torsion"))
-    print("Closed form against the ring's modal sum (both families), largest entry difference:")
-    for cut in (5.0e4, 2.0e5):
-        rail = RailSection(**dict(case["rail"], max_frequency_hz=cut, shear_family=True))
-        basis = rail_modal_basis(rail, model.length_m)
-        s = retained_flexibility(basis, x, x)
-        rel = np.abs(s - g).max() / np.abs(g).max()
-        print(f"  modes to {cut / 1e3:.0f} kHz ({basis.n_modes}): {rel:.2e} of the largest entry")
     bending = g - shear_family_flexibility(model.rail, model.length_m, x, x)
-    print("The same for the bending modes alone against the closed form minus the shear family:")
-    for cut in (5.0e4, 2.0e5):
-        rail = RailSection(**dict(case["rail"], max_frequency_hz=cut, shear_family=False))
-        basis = rail_modal_basis(rail, model.length_m)
-        s = retained_flexibility(basis, x, x)
-        rel = np.abs(s - bending).max() / np.abs(bending).max()
-        print(f"  modes to {cut / 1e3:.0f} kHz ({basis.n_modes}): {rel:.2e} of the largest entry")
+    for title, reference, shear in (
+        (
+            "Closed form against the ring's modal sum (both families), largest entry difference:",
+            g,
+            True,
+        ),
+        (
+            "The same for the bending modes alone against the closed form minus the shear family:",
+            bending,
+            False,
+        ),
+    ):
+        print(title)
+        for cut in (5.0e4, 2.0e5):
+            rail = RailSection(**dict(case["rail"], max_frequency_hz=cut, shear_family=shear))
+            basis = rail_modal_basis(rail, model.length_m)
+            s = retained_flexibility(basis, x, x)
+            rel = np.abs(s - reference).max() / np.abs(reference).max()
+            print(
+                f"  modes to {cut / 1e3:.0f} kHz ({basis.n_modes}): {rel:.2e} of the largest entry"
+            )
     print(flush=True)
 
 

@@ -238,23 +238,15 @@ class ResidualTrack(NumpyTrack):
     def rhs(self, t: float, y: np.ndarray) -> np.ndarray:
         n = self.n_dof
         d, v = y[:n], y[n:]
-        q, qv = d[: self.n_rail], v[: self.n_rail]
         s = d[self.sub_slice].reshape(self.n_sub, self.n_q)
         sv = v[self.sub_slice].reshape(self.n_sub, self.n_q)
-        x, xv = d[self.veh_slice], v[self.veh_slice]
         f_pad, normal, _, head = self.forces(t, y)
         self.last_normal = np.array([normal])
         f_rail = self.rail_gravity - self.foot.T @ f_pad.ravel() - head[2] * normal
         f_sub = self.sub_gravity + np.einsum("sik,si->sk", self.seat_shapes, f_pad)
         f_sub -= self.ballast_forces(s, sv)  # the baseline's unilateral ballast
         f_veh = self.static_force + self.attach[0][2] * normal
-        acc = np.empty(n)
-        acc[: self.n_rail] = f_rail - self.omega2 * q - self.rail_damping * qv
-        acc[self.sub_slice] = (
-            f_sub - self.sub_omega2 * s - np.einsum("sij,sj->si", self.sub_damping, sv)
-        ).ravel()
-        acc[self.veh_slice] = self.m_inv @ (f_veh - self.v_damping @ xv - self.v_stiffness @ x)
-        return np.concatenate([v, acc])
+        return self.state_rate(y, f_rail, f_sub, f_veh)
 
     def rail_at_contact(self, t: float, y: np.ndarray) -> float:
         """The rail head's vertical displacement at the contact: modes + R."""
