@@ -15,6 +15,8 @@ import argparse
 import os
 import time
 
+from timing import alternating_best_per_step
+
 from railcyc.case import resolve_case
 from railcyc.simulate import Simulation
 
@@ -39,13 +41,7 @@ def main() -> None:
             f"{time.perf_counter() - t0:.1f} s",
             flush=True,
         )
-    best = {name: [float("inf"), float("inf")] for name in sims}
-    for _ in range(args.rounds):
-        for name, sim in sims.items():
-            w0, c0 = time.perf_counter(), time.thread_time()
-            sim.run_steps(args.steps)
-            cpu, wall = time.thread_time() - c0, time.perf_counter() - w0
-            best[name] = [min(best[name][0], cpu), min(best[name][1], wall)]
+    best = alternating_best_per_step(sims, args.steps, args.rounds)
     print(
         f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}; "
         f"best of {args.rounds} alternating rounds of {args.steps} steps"
@@ -53,7 +49,7 @@ def main() -> None:
     print("| case | rail modes per rail | us per step (CPU) | us per step (wall) |")
     print("|---|---|---|---|")
     for name, sim in sims.items():
-        cpu, wall = (1e6 * t / args.steps for t in best[name])
+        cpu, wall = (1e6 * t for t in best[name])
         print(f"| {name} | {sim.model.n_rail_modes} | {cpu:.1f} | {wall:.1f} |")
     (default, full) = (best[name][0] for name in sims)
     print(f"ratio default / lateral to 20 kHz (CPU): {default / full:.3f}")

@@ -7,7 +7,7 @@ process, best of 5 x 20,000 steps of stepping-thread CPU (benchmarks/NOTES.md).
 
 from __future__ import annotations
 
-import time
+from timing import alternating_best_per_step
 
 from railcyc.case import resolve_case
 from railcyc.simulate import Simulation
@@ -23,12 +23,8 @@ def main() -> None:
         )
         for label, output in (("plain", {}), ("vehicle", {"vehicle": ["wheel_0_z"]}))
     }
-    best = dict.fromkeys(sims, float("inf"))
-    for _ in range(ROUNDS):
-        for label, sim in sims.items():
-            cpu = time.thread_time()
-            sim.run_steps(STEPS)
-            best[label] = min(best[label], (time.thread_time() - cpu) / STEPS)
+    timed = alternating_best_per_step(sims, STEPS, ROUNDS)
+    best = {label: cpu for label, (cpu, _) in timed.items()}
     us = {label: round(t * 1e6, 2) for label, t in best.items()}
     print(
         f"us per step (CPU): {us}; with output.vehicle / without: "
