@@ -185,7 +185,11 @@ def rk4_stability_bound(core, model: Model, y: np.ndarray) -> StabilityReport:
     # each, which on a busy machine costs more than the work (5.4 s against 2.0 s for the
     # default case's check, measured side by side)
     with threadpoolctl.threadpool_limits(limits=1, user_api="blas"):
-        values, vectors = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=1e-6, maxiter=20 * n)
+        # tol bounds each Ritz value's relative error and the bound goes as 1/|lambda|, so
+        # 1e-3 places it within 0.1 %, far inside the step's margin (STABILITY_MARGIN); against
+        # tol = 1e-6 it agreed to 1e-5 on the paper's cases, the default at 5 and 40 m/s, cars
+        # and flexible sleepers, with 5 to 10 times fewer products (the default's 0.8 s to 0.1 s)
+        values, vectors = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=1e-3, maxiter=20 * n)
     best = (math.inf, 0)
     for i, lam in enumerate(values):
         h = _rk4_boundary_step(complex(lam))
