@@ -204,13 +204,15 @@ TABLE_ARRAYS: dict[tuple[str, str], tuple[str, ...]] = {
 #: convergence bars still hold (docs/validation.md, "Convergence of the standard preset"); the
 #: creep forces on the modes up to 2.5 kHz, beyond which the steady creep law does not hold and
 #: its damping would bound the step (docs/model.md section 7); and the step the highest mode
-#: allows (20 kHz: h omega = 2.26, 0.8 of RK4's bound 2.83).
+#: allows (20 kHz: h omega = 2.26, 0.8 of RK4's bound 2.83); and the start on the quasi-static
+#: trajectory, velocities included, so that a run does not begin with a start transient
+#: (docs/model.md section 9).
 #: A mode count given without a ``max_frequency_hz`` replaces the cut-offs; a given
 #: ``max_frequency_hz`` replaces the lateral one too (``resolve_case``).
 STANDARD_CHANGES: dict[str, dict[str, Any]] = {
     "rail": {"max_frequency_hz": 20000.0, "max_frequency_lateral_hz": 4000.0},
     "contact": {"creep_max_frequency_hz": 2500.0},
-    "run": {"time_step_s": 1.8e-5},
+    "run": {"time_step_s": 1.8e-5, "start": "quasi_static"},
 }
 #: The rail's frequency cut-offs: every direction's, and each direction's own.
 _CUTOFF_KEYS = (

@@ -353,7 +353,7 @@ def build_model(case: dict, substructures=None) -> Model:
     check_finite_number("run.time_step_s", run["time_step_s"], low=0.0, low_inclusive=False)
     check_count("run.record_every", run["record_every"], low=1)
     check_finite_number("run.duration_s", run["duration_s"], low=0.0)
-    check_choice("run.start", run["start"], ("static", "rest"))
+    check_choice("run.start", run["start"], ("static", "quasi_static", "rest"))
 
     if substructures is None:
         sleeper = build_sleeper(case)

@@ -6,6 +6,7 @@ continuing exactly from the state the previous one left (the GIL is released whi
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from dataclasses import dataclass
@@ -23,6 +24,7 @@ from .model import Model, build_model, probes
 __all__ = [
     "Simulation",
     "static_equilibrium",
+    "quasi_static_velocities",
     "check_rails_held",
     "rk4_stability_bound",
     "StabilityReport",
@@ -100,6 +102,26 @@ def check_rails_held(model: Model) -> None:
             raise _singular_static_error(model, int(r))
 
 
+def _solve_static(model: Model, static_force, ground_stiffness) -> np.ndarray:
+    """The kernel's Newton solve of the static problem (``static_equilibrium``): displacements,
+    or a ``CaseError`` for a singular problem and a ``DivergenceError`` if Newton fails."""
+    v = model.vehicle
+    core = _kernel(model, static_force=static_force)
+    out = core.static_equilibrium(
+        v.total_wheel_load_n / v.n_wheels,
+        np.ascontiguousarray(ground_stiffness, dtype=float),
+        STATIC_MAX_ITERATIONS,
+    )
+    if "singular_coordinate" in out:
+        raise _singular_static_error(model, int(out["singular_coordinate"]))
+    if "displacements" not in out:
+        raise DivergenceError(
+            f"static start: Newton did not converge in {out['iterations']} iterations "
+            f"(largest residual acceleration {out['largest_residual']:.3e})"
+        )
+    return np.asarray(out["displacements"])
+
+
 def static_equilibrium(model: Model) -> tuple[np.ndarray, np.ndarray]:
     """Equilibrium under gravity and the static loads, Hertz and gaps included (docs/model.md 9).
 
@@ -114,22 +136,95 @@ def static_equilibrium(model: Model) -> tuple[np.ndarray, np.ndarray]:
     """
     v = model.vehicle
     static_force = v.static_force(model.gravity_m_per_s2)
-    core = _kernel(model, static_force=static_force)
-    out = core.static_equilibrium(
-        v.total_wheel_load_n / v.n_wheels,
-        np.ascontiguousarray(v.ground_stiffness, dtype=float),
-        STATIC_MAX_ITERATIONS,
-    )
-    if "singular_coordinate" in out:
-        raise _singular_static_error(model, int(out["singular_coordinate"]))
-    if "displacements" not in out:
-        raise DivergenceError(
-            f"static start: Newton did not converge in {out['iterations']} iterations "
-            f"(largest residual acceleration {out['largest_residual']:.3e})"
-        )
-    d = np.asarray(out["displacements"])
+    d = _solve_static(model, static_force, v.ground_stiffness)
     vr = slice(d.size - v.n, d.size)
     return d, static_force + v.ground_stiffness @ d[vr]
+
+
+#: The largest step (m along the ring) of the difference quotient for the quasi-static start's
+#: velocities. The static solution is smooth in x0 between profile samples (it varies on the
+#: scale of the rail's mode shapes), so the one-sided quotient's error falls as delta^2 and
+#: the solve's round-off (about 1e-16 of the displacements, over delta) stays far below it.
+#: Measured on the default case: the one-sided and the central quotient, whose difference is
+#: 3/2 of the one-sided error, differ by 1.2e-5 of the largest velocity at a step of 1e-3 m,
+#: 1.2e-7 at 1e-4 m and 1.2e-9 at 1e-5 m.
+QUASI_STATIC_STEP_M = 1e-4
+#: The smallest step: the quotient's round-off grows as 1 / delta, 1.6e-8 of the largest
+#: velocity measured at a step of 1e-6 m, so about 1e-6 here.
+QUASI_STATIC_MIN_STEP_M = 1e-8
+
+
+def _to_next_sample_m(profile, s_m: float, rate: float) -> float:
+    """The distance the vehicle runs before ``profile``, read at ``s_m`` and advancing ``rate``
+    metres per metre run, reaches its next sample (its next kink: the kernel interpolates
+    linearly); inf for a constant profile. A point on a sample, to round-off, is on the
+    segment that follows it."""
+    n = len(profile.samples_m)
+    if n == 1 or rate <= 0.0:
+        return math.inf
+    h = profile.spacing_m
+    u = (s_m % profile.period_m) / h
+    ahead = (math.floor(u) + 1.0 - u) * h
+    if ahead < 1e-9 * h:
+        ahead += h
+    return ahead / rate
+
+
+def quasi_static_step_m(model: Model) -> float:
+    """The step of the start velocities' difference quotient: ``QUASI_STATIC_STEP_M``, or half
+    the distance over which every profile a wheel reads stays linear if that is shorter, so that
+    the quotient takes the slopes the run follows from ``t = 0`` on (a start on a profile sample,
+    ``x = 0`` by default, is on a kink)."""
+    v = model.vehicle
+    x0 = model.start_position_m
+    rolled_rate = 1.0 + v.traction_creepage  # the tread rolls V (1 + xi) per unit time
+    ahead = min(
+        min(
+            _to_next_sample_m(model.rail_profiles[int(v.wheel_rail[w])], x0 + offset, 1.0),
+            _to_next_sample_m(model.wheel_profiles[w], 0.0, rolled_rate),
+        )
+        for w, offset in enumerate(v.wheel_offset_x_m)
+    )
+    return min(QUASI_STATIC_STEP_M, max(QUASI_STATIC_MIN_STEP_M, 0.5 * ahead))
+
+
+def _moved(model: Model, distance_m: float) -> Model:
+    """The model with the vehicle ``distance_m`` further on, as it is at ``t = distance_m / V``:
+    every wheel on its rail at ``x0 + offset + distance_m`` and on its tread at the rolled
+    distance ``distance_m (1 + xi)``. The kernel reads a wheel profile at the rolled distance
+    ``V t (1 + xi)``, 0 at ``t = 0`` where the static problem is posed, so each wheel's profile
+    becomes the constant it has there."""
+    rolled = distance_m * (1.0 + model.vehicle.traction_creepage)
+    wheels = [
+        type(p)(samples_m=np.array([float(p.at(rolled))]), period_m=p.period_m)
+        for p in model.wheel_profiles
+    ]
+    return dataclasses.replace(
+        model, start_position_m=model.start_position_m + distance_m, wheel_profiles=wheels
+    )
+
+
+def quasi_static_velocities(
+    model: Model, displacements: np.ndarray, static_force: np.ndarray
+) -> np.ndarray:
+    """The velocities on the quasi-static trajectory through the static start (docs/model.md
+    section 9): the run's static problem follows the vehicle, ``y(t) = d_s(x0 + V t)``, so
+    ``v0 = V d d_s / d x0`` for every coordinate (rail modes, sleepers, vehicle).
+
+    ``d_s`` is solved at ``x0 + delta`` and ``x0 + 2 delta`` (``quasi_static_step_m``) with the
+    run's own static force, the springs to the running frame keeping the preload they have at
+    ``x0`` (the run's equations at rest, which ``displacements`` solves at ``x0``), and
+    differenced with ``displacements`` by the one-sided second-order quotient
+    ``(-3 d0 + 4 d1 - d2) / (2 delta)``: forward, because the run follows the trajectory for
+    ``t >= 0`` and the profiles' kinks make its two sides differ.
+    """
+    speed = model.speed_m_per_s
+    if speed == 0.0:
+        return np.zeros_like(displacements)
+    delta = quasi_static_step_m(model)
+    no_ground = np.zeros_like(model.vehicle.ground_stiffness)
+    d1, d2 = (_solve_static(_moved(model, k * delta), static_force, no_ground) for k in (1, 2))
+    return speed * (-3.0 * displacements + 4.0 * d1 - d2) / (2.0 * delta)
 
 
 @dataclass
@@ -347,14 +442,17 @@ class Simulation:
             }
             return
         static_force = self.model.vehicle.static_force(self.model.gravity_m_per_s2)
-        if run["start"] == "static":
+        if run["start"] in ("static", "quasi_static"):
             check_rails_held(self.model)
             d, static_force = static_equilibrium(self.model)
         else:
             d = np.zeros(self.n_dof_from_model())
+        velocities = np.zeros_like(d)
+        if run["start"] == "quasi_static":
+            velocities = quasi_static_velocities(self.model, d, static_force)
         self.static_force = static_force
         self.core = _kernel(
-            self.model, state=np.concatenate([d, np.zeros_like(d)]), static_force=static_force
+            self.model, state=np.concatenate([d, velocities]), static_force=static_force
         )
         self.core.rhs(0.0, self.core.state)
         self.static_contact = {k: np.array(v) for k, v in self.core.contact().items()}
