@@ -114,9 +114,10 @@ def test_critical_speed_is_the_least_phase_velocity_of_free_waves():
 
 
 def test_above_the_critical_speed_a_warning_and_the_contact_loss_is_reported(tmp_path):
-    # from static equilibrium at rest: the quasi-static start's velocities, V dd_s/dx0, are of
-    # order 1e3 m/s at this speed, and the rail runs away (a divergence) before the wheel leaves
-    # it; above the critical speed no steady response lies near the quasi-static trajectory
+    # from static equilibrium at rest: the quasi-static start's velocities, V dd_s/dx0, are
+    # hundreds of m/s at this speed, and the rail runs away (a divergence) before the wheel
+    # leaves it; above the critical speed no steady response lies near the quasi-static
+    # trajectory
     case = _small(run={"speed_m_per_s": 1.0e6, "record_every": 1, "start": "static"})
     with pytest.warns(ImplausibleCaseWarning, match=r"run\.speed_m_per_s = 1e\+06 .* critical"):
         summary = run_case(case, tmp_path / "fast", 0.01, progress=False, plot=False)
