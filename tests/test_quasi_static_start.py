@@ -62,6 +62,64 @@ def test_start_velocities_are_those_the_dynamics_reaches_at_low_speed():
     assert 1.6 < gap_10 / gap_5 < 2.4  # first order: doubling V doubles the gap
 
 
+def _segment_slope(profile, s_m: float) -> float:
+    """The slope of the profile's table on the segment that starts at or contains ``s_m``, the one
+    the kernel interpolates on as the wheel moves on from there."""
+    h = profile.spacing_m
+    i = int(np.floor(np.mod(s_m, profile.period_m) / h + 1e-9))
+    samples = profile.samples_m
+    return float((samples[(i + 1) % len(samples)] - samples[i % len(samples)]) / h)
+
+
+ROUGH = {
+    "rail": [
+        {"kind": "harmonic", "wavelength_m": 0.5, "amplitude_m": 1e-5, "phase_rad": np.pi / 2}
+    ],
+    "wheel": [{"kind": "harmonic", "order": 3, "amplitude_m": 1e-5, "phase_rad": -np.pi / 2}],
+}
+
+
+def _wheel_start_velocity(x0_m: float, excitation: dict, speed_m_per_s: float) -> tuple:
+    user = {
+        "preset": "paper",
+        "track": {"rails": 1, "bays": BAYS},
+        "rail": {"max_frequency_hz": 2000.0},
+        "run": {"speed_m_per_s": speed_m_per_s, "start": "quasi_static", "start_position_m": x0_m},
+        "excitation": excitation,
+    }
+    sim = Simulation(resolve_case(user), check_stability=False)
+    # the half-track's vehicle is one wheel: its vertical velocity is the state's last entry
+    return float(sim.core.state[-1]), sim.model
+
+
+@pytest.mark.parametrize("where", ["on a sample", "just before a sample", "inside a segment"])
+def test_a_wheel_rides_the_profiles_ahead_of_it(where):
+    # On a linear track a wheel pressed by a constant load deflects the rail the same at a
+    # given x whatever the profiles, and the Hertz approach stays the same: the wheel's height
+    # follows the rail and wheel profiles exactly, u_w = u_r(x) + r_rail(x) + r_wheel(s) - const.
+    # The start velocity of a rough run minus that of the smooth one is therefore
+    # V (r_rail' + r_wheel') on the segments of the profile tables ahead (the kernel
+    # interpolates them linearly). At a sample, where a run starts by default, the two sides
+    # differ (the rail profile, a cosine, peaks at x = 0: its slopes there have opposite signs);
+    # just before a sample the step must stay short of it.
+    speed = 5.0
+    _, model = _wheel_start_velocity(0.0, ROUGH, speed)
+    rail, wheel = model.rail_profiles[0], model.wheel_profiles[0]
+    x0 = {
+        "on a sample": 0.0,
+        "just before a sample": -0.1 * rail.spacing_m,
+        "inside a segment": 0.15,  # a quarter bay: off the mid-bay symmetry
+    }[where]
+    rough, _ = _wheel_start_velocity(x0, ROUGH, speed)
+    smooth, _ = _wheel_start_velocity(x0, {}, speed)
+    expected = speed * (_segment_slope(rail, x0) + _segment_slope(wheel, 0.0))
+    # the quotient on one linear segment is exact: what is left is the static solve's round-off
+    # over the step (measured: 1e-10 of the difference; a central quotient across the sample at
+    # x = 0 would miss it by 34 %)
+    np.testing.assert_allclose(rough - smooth, expected, rtol=1e-6)
+    assert abs(expected) > 1e-4  # the profile terms are not lost in the round-off
+
+
 @pytest.fixture(scope="module")
 def start_transients() -> dict:
     """For each start: the contact force's largest deviation over the first 5 ms from its value
