@@ -76,12 +76,19 @@ W_Z, PSI_Y = 1, 3  # axis components of the vertical plane
 
 def impact_case(user: dict) -> tuple[dict, int]:
     """The case of tests/test_standard_preset.py ``hanging_sleeper_window``: the hanging
-    sleeper in the middle of the ring, the static start five bays before it."""
+    sleeper in the middle of the ring, the static start five bays before it, at rest (as the
+    prototype starts; the standard preset's own start moves along the quasi-static trajectory,
+    docs/model.md section 9)."""
     bays = user["track"]["bays"]
     j = bays // 2
     x_sleeper = (j + 0.5) * BAY_M
     user = {k: dict(v) if isinstance(v, dict) else v for k, v in user.items()}
-    user["run"] = {"speed_m_per_s": SPEED, "record_every": 5, "start_position_m": x_sleeper - 3.0}
+    user["run"] = {
+        "speed_m_per_s": SPEED,
+        "record_every": 5,
+        "start_position_m": x_sleeper - 3.0,
+        "start": "static",
+    }
     user["ballast"] = {"gap": [{"sleeper": j, "gap_m": GAP_M}]}
     return resolve_case(user), j
 
@@ -428,7 +435,7 @@ def main() -> None:
     default_ext, _, default_rail, default_sim, *_ = kernel_run({"preset": "standard", **half})
     # twice and four times the default's harmonics: the kernel's runs of the first table of
     # docs/validation.md, "Convergence of the standard preset" (docs/standard_convergence.py,
-    # minutes), quoted
+    # minutes), from the static start at rest as here, quoted
     refs = {
         "default (713)": default_ext,
         "2x (1425)": (1.03777, 0.95593),
