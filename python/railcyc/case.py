@@ -636,7 +636,9 @@ def estimate_resources(case: dict) -> dict:
         key=lambda route: route[1],
     )
     rhs_s = _RHS_S_PER_MODE * rails * n_rail + _RHS_S_PER_SEAT * seats + 2e-6
-    build_s = _STABILITY_RHS * rhs_s + flops / 2e9
+    # the quasi-static start solves the static problem three times (docs/model.md section 9)
+    solves = 3 if case["run"].get("start") == "quasi_static" else 1
+    build_s = _STABILITY_RHS * rhs_s + solves * flops / 2e9
     return {
         "n_rail_modes": n_rail,
         "n_dof": n_dof,
