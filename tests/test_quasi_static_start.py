@@ -149,11 +149,12 @@ def start_transients() -> dict:
 
 
 def test_the_contact_force_start_transient_shrinks(start_transients):
-    # With zero velocities the track and wheelset start at rest under a load that moves: 946 N
-    # of deviation (1 % of the 100 kN wheel load) against 188 N from the quasi-static start,
-    # measured (ratio 5.0). What remains is the displacements' own dynamic correction, which a
-    # start at the static displacements keeps (docs/model.md section 9); the bound has a factor
-    # 2 of margin.
+    # With zero velocities the track and wheelset start at rest under a load that moves: 1036 N
+    # of deviation (1 % of the 100 kN wheel load) against 156 N from the quasi-static start,
+    # measured (ratio 6.6). What remains is the displacements' own dynamic correction, which a
+    # start at the static displacements keeps (docs/model.md section 9), so the ratio depends on
+    # the speed and the start position (1.4 to 11 measured undriven from 20 to 50 m/s, at
+    # mid-bay and a quarter bay on); the bound is this case's with a factor 2.6 of margin.
     static, quasi = start_transients["static"], start_transients["quasi_static"]
     assert static["force_n"] > 2.5 * quasi["force_n"]
 
