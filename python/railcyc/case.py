@@ -151,6 +151,7 @@ PAPER_PRESET: dict[str, dict[str, Any]] = {
         "min_wavelength_m": 0.016,
         "max_wavelength_m": 0.2,
         "speeds_m_per_s": [],
+        "scheme": "rk4",
     },
 }
 
@@ -450,6 +451,9 @@ def _check_track(track: dict) -> None:
 
 #: The wear grid must resolve the shortest band's wavelength by this many nodes at least.
 NODES_PER_WAVELENGTH = 8
+#: ``corrugation.scheme``: the Runge-Kutta schemes of the loop in the passages (their tableaux
+#: are ``corrugation.SCHEMES``).
+CORRUGATION_SCHEMES = ("rk4", "euler")
 
 
 def check_corrugation_table(c: dict) -> None:
@@ -478,6 +482,7 @@ def check_corrugation_table(c: dict) -> None:
             f"{shortest / NODES_PER_WAVELENGTH:g} m (the grid must resolve the shortest band)"
         )
     check_speed_list("corrugation.speeds_m_per_s", c["speeds_m_per_s"])
+    check_choice("corrugation.scheme", c["scheme"], CORRUGATION_SCHEMES)
 
 
 def check_speed_list(name: str, speeds: list) -> None:

@@ -2,12 +2,15 @@
 
 The loop, per speed: build the case and solve its static start; put the case's rail roughness
 on a uniform grid along each rail's ring; run ``settle_laps`` laps to a stationary lap; then
-``iterations`` times: one lap with the kernel laying FASTSIM's frictional work per unit area
-down on the grid (``Simulation.start_wear`` / ``take_wear``), wear depth = wear coefficient x
-work x ``passages_per_iteration`` minus its mean, subtracted from the profile, and the next
-lap continues from the state the last one ended in, on the new profile.  Each iteration is
-written to ``DIR/iterations/`` as it completes (profile, kernel state), so an interrupted
-command run again on the same folder resumes where it stopped and loses no iteration.
+``iterations`` steps of ``passages_per_iteration`` passages N of an explicit Runge-Kutta
+scheme (``scheme``: classical RK4 or Euler) for the profile's rate dr/dN.  The rate at a
+profile is one lap of the kernel on it, laying FASTSIM's frictional work per unit area down on
+the grid (``Simulation.start_wear`` / ``take_wear``): minus wear coefficient x work, without
+its mean and its short harmonics (``wear_rate_m_per_passage``).  Each stage is such a lap on
+the stage profile, continuing from the state the previous lap ended in.  Each iteration (the
+profile and the kernel state after its last stage) is written to ``DIR/iterations/`` as it
+completes, so an interrupted command run again on the same folder redoes the unfinished
+iteration from the last one written and loses no other.
 """
 
 from __future__ import annotations
@@ -18,11 +21,11 @@ import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from .case import check_corrugation_table, check_speed_list, resolve_case
+from .case import CORRUGATION_SCHEMES, check_corrugation_table, check_speed_list, resolve_case
 from .errors import CaseError
 from .excitation import (
     BAND_CENTRES_M,
@@ -43,7 +46,9 @@ __all__ = [
     "growth_rates_db_per_1e6",
     "lap_steps",
     "accumulate_lap",
-    "wear_depth_m",
+    "wear_rate_m_per_passage",
+    "passage_step",
+    "SCHEMES",
     "run_corrugation",
 ]
 
@@ -53,6 +58,15 @@ CHUNK_STEPS = 20_000
 #: highest vertical rail mode must reach this multiple of it (the contact sees the track's
 #: receptance there, which a modal sum converges to only well below its last mode).
 MODAL_MARGIN = 2.0
+
+#: Explicit Runge-Kutta tableaux in the passages N: (a, b), ``a[i - 1]`` the weights of the
+#: earlier stages' rates in stage i's profile (stage 0 is the step's own profile), ``b`` the
+#: weights of the step.  Classical RK4 (order 4) and Euler (order 1).
+SCHEMES = {
+    "rk4": (((0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)), (1 / 6, 1 / 3, 1 / 3, 1 / 6)),
+    "euler": ((), (1.0,)),
+}
+assert tuple(SCHEMES) == CORRUGATION_SCHEMES
 
 
 @dataclass(frozen=True)
@@ -67,6 +81,12 @@ class CorrugationSettings:
     min_wavelength_m: float
     max_wavelength_m: float
     speeds_m_per_s: tuple
+    scheme: str
+
+    @property
+    def laps_per_iteration(self) -> int:
+        """Kernel laps per iteration: one per stage of the scheme."""
+        return len(SCHEMES[self.scheme][1])
 
     def cells(self, length_m: float) -> int:
         """Grid nodes per rail: the spacing rounded so that a whole number fits the ring."""
@@ -125,6 +145,7 @@ def corrugation_settings(case: dict, speeds_m_per_s: Optional[Sequence[float]] =
         min_wavelength_m=float(shortest),
         max_wavelength_m=float(longest),
         speeds_m_per_s=tuple(float(v) for v in speeds),
+        scheme=c["scheme"],
     )
 
 
@@ -197,17 +218,44 @@ def accumulate_lap(core, steps: int, cells: int, chunk_steps: int = CHUNK_STEPS)
     return work, np.concatenate(records) if records else np.zeros((0, 0, 0))
 
 
-def wear_depth_m(work_j_per_m2: np.ndarray, settings: CorrugationSettings, length_m: float):
-    """Wear depth of one iteration (rails, cells), m: wear coefficient x work per area x
-    passages, without its mean (the uniform part does not corrugate) and without the ring
-    harmonics shorter than half the shortest band: the patch filters those physically, and
-    what is left of them is the step-by-step sampling of the deposit (docs/corrugation.md)."""
-    depth = settings.wear_coefficient_m3_per_j * settings.passages_per_iteration * work_j_per_m2
+def wear_rate_m_per_passage(
+    work_j_per_m2: np.ndarray, settings: CorrugationSettings, length_m: float
+) -> np.ndarray:
+    """Wear depth per passage (rails, cells), m: wear coefficient x work per area of one lap,
+    without its mean (the uniform part does not corrugate) and without the ring harmonics
+    shorter than half the shortest band: the patch filters those physically, and what is left
+    of them is the step-by-step sampling of the deposit (docs/corrugation.md).  The profile's
+    rate is dr/dN = minus this."""
+    depth = settings.wear_coefficient_m3_per_j * work_j_per_m2
     spectrum = np.fft.rfft(depth, axis=1)
     harmonic = np.arange(spectrum.shape[1])
     spectrum[:, 0] = 0.0
     spectrum[:, harmonic > 2.0 * length_m / settings.min_wavelength_m] = 0.0
     return np.fft.irfft(spectrum, n=depth.shape[1], axis=1)
+
+
+def passage_step(
+    profile_m: np.ndarray,
+    rate: Callable[[np.ndarray], np.ndarray],
+    passages: float,
+    scheme: str,
+) -> tuple:
+    """One explicit Runge-Kutta step of dr/dN = rate(r) over ``passages`` passages with the
+    tableau ``SCHEMES[scheme]``: (the profile after the step, the stage rates).
+
+    ``rate`` is called once per stage, in order, on the stage profile
+    ``r + passages * sum_j a_ij k_j`` (m); it returns dr/dN (m per passage, the profile's
+    shape).  The step is ``r + passages * sum_i b_i k_i``."""
+    a, b = SCHEMES[scheme]
+    slopes: list = []
+    for row in ((),) + a:
+        stage = profile_m
+        for weight, slope in zip(row, slopes):
+            if weight:
+                stage = stage + (passages * weight) * slope
+        slopes.append(rate(stage))
+    increment = sum(weight * slope for weight, slope in zip(b, slopes))
+    return profile_m + passages * increment, slopes
 
 
 def _set_profiles(sim: Simulation, profiles_m: np.ndarray) -> None:
@@ -351,13 +399,24 @@ def _run_speed(folder: Path, j: int, case: dict, settings, bar) -> list:
     length = sim.model.length_m
     cells = profiles.shape[1]
     steps = lap_steps(length, speed, sim.time_step_s)
-    _set_profiles(sim, profiles)
-    for k in range(start, settings.iterations + 1):
+    # the current iteration's laps: (work, the wheel records of the first lap only)
+    laps: list = []
+
+    def rate(stage_profiles: np.ndarray) -> np.ndarray:
+        # one lap on the stage profile, from the state the last lap ended in
+        _set_profiles(sim, stage_profiles)
         work, records = accumulate_lap(sim.core, steps, cells)
-        depth = wear_depth_m(work, settings, length)
-        profiles = profiles - depth
-        _write_iteration(folder, j, k, sim, profiles, (work, records))
-        _set_profiles(sim, profiles)
+        laps.append((work, None if laps else records))
+        return -wear_rate_m_per_passage(work, settings, length)
+
+    for k in range(start, settings.iterations + 1):
+        laps.clear()
+        profiles, _ = passage_step(profiles, rate, settings.passages_per_iteration, settings.scheme)
+        # the work per area of the step: its stage works weighted as the step weights their
+        # rates (the rate is linear in the work), so the step is -N k P(work) for both schemes
+        weights = SCHEMES[settings.scheme][1]
+        work = sum(weight * lap[0] for weight, lap in zip(weights, laps))
+        _write_iteration(folder, j, k, sim, profiles, (work, laps[0][1]))
         if bar is not None:
             bar.update(1)
     return [
@@ -476,6 +535,8 @@ def _write_outputs(folder: Path, case: dict, settings, histories: list, plot: bo
         "pinned_pinned_hz": f_pp,
         "iterations": settings.iterations,
         "passages_per_iteration": settings.passages_per_iteration,
+        "scheme": settings.scheme,
+        "laps_per_iteration": settings.laps_per_iteration,
         "wear_coefficient_m3_per_j": settings.wear_coefficient_m3_per_j,
         "grid_spacing_m": length / cells,
         "runs": runs,
