@@ -18,6 +18,7 @@ from railcyc.corrugation import (
     corrugation_settings,
     lap_steps,
     run_corrugation,
+    wear_rate_m_per_passage,
 )
 from railcyc.errors import CaseError
 from railcyc.excitation import RailProfile
@@ -185,6 +186,7 @@ def test_wear_over_one_lap_covers_the_ring_once():
         ({"contact": {"tangential": "none"}}, "contact.tangential"),
         ({"contact": {"friction_coefficient": 0.0}}, "contact.friction_coefficient"),
         ({"excitation": {"rail": []}}, "excitation.rail"),
+        ({"corrugation": {"scheme": "rk2"}}, "corrugation.scheme = 'rk2': expected one of"),
     ],
 )
 def test_bad_input_names_the_key_before_any_work(tables, key, tmp_path):
@@ -201,10 +203,11 @@ def test_a_rail_without_tangential_contact_is_refused():
         corrugation_settings(case)
 
 
-def test_outputs_and_resume_lose_no_iteration(tmp_path):
+@pytest.mark.parametrize("scheme", ["rk4", "euler"])
+def test_outputs_and_resume_lose_no_iteration(scheme, tmp_path, monkeypatch):
     case = small_case(
         vehicle={"traction_creepage": 2e-3},
-        corrugation={"min_wavelength_m": 0.025, "max_wavelength_m": 0.1},
+        corrugation={"min_wavelength_m": 0.025, "max_wavelength_m": 0.1, "scheme": scheme},
     )
     case["excitation"]["rail"] = [{"kind": "harmonic", "wavelength_m": 0.04, "amplitude_m": 1e-6}]
     case = resolve_case(case)
@@ -216,6 +219,8 @@ def test_outputs_and_resume_lose_no_iteration(tmp_path):
     assert len(header) == 3 + 2 + 1
     saved = json.loads((full / "summary.json").read_text())
     assert saved == json.loads(json.dumps(summary))
+    laps = {"rk4": 4, "euler": 1}[scheme]
+    assert (saved["scheme"], saved["laps_per_iteration"]) == (scheme, laps)
     assert saved["peak_growth_wavelength_m"][0] in (0.025, 0.0315, 0.04, 0.05, 0.063, 0.08, 0.1)
     f_pp = saved["pinned_pinned_hz"]
     assert saved["runs"][0]["pinned_pinned_wavelength_m"] == pytest.approx(40.0 / f_pp)
@@ -224,15 +229,43 @@ def test_outputs_and_resume_lose_no_iteration(tmp_path):
     # the profiles change by wear, without a mean
     assert np.abs(rough["profile_m"][0, 2] - rough["profile_m"][0, 0]).max() > 0
     assert abs(rough["profile_m"][0, 2].mean()) < 1e-12
-    # an interruption after the first iteration: the run again resumes from it
+    # the iteration's work is the one its step took off the profile (docs/case-format.md)
+    first = np.load(full / "iterations" / "speed_00_iteration_0001.npz")
+    settings = corrugation_settings(case)
+    length = case["track"]["bays"] * case["track"]["bay_length_m"]
+    depth = settings.passages_per_iteration * wear_rate_m_per_passage(
+        first["work_per_area_j_per_m2"], settings, length
+    )
+    # round-off of the stage sums against one sum of the works: 1e-12 of the depth
+    np.testing.assert_allclose(
+        rough["profile_m"][0, 0] - rough["profile_m"][0, 1], depth, atol=1e-12 * np.ptp(depth)
+    )
+    # interrupted in the middle of the second iteration (RK4: its third stage), then run again:
+    # the unfinished iteration is redone from the first one's state, and the profiles are the
+    # uninterrupted run's to the last bit
     part = tmp_path / "part"
-    run_corrugation(case, part, progress=False, plot=False)
-    (part / "iterations" / "speed_00_iteration_0002.npz").unlink()
-    (part / "roughness.npz").unlink()
+    calls = []
+
+    def interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == laps + 1 + laps // 2:
+            raise KeyboardInterrupt
+        return accumulate_lap(*args, **kwargs)
+
+    monkeypatch.setattr("railcyc.corrugation.accumulate_lap", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        run_corrugation(case, part, progress=False, plot=False)
+    monkeypatch.undo()
+    written = sorted(p.name for p in (part / "iterations").iterdir())
+    assert written == ["speed_00_iteration_0000.npz", "speed_00_iteration_0001.npz"]
     run_corrugation(case, part, progress=False, plot=False)
     np.testing.assert_array_equal(np.load(part / "roughness.npz")["profile_m"], rough["profile_m"])
-    # another case in the same folder is refused
+    # another case in the same folder is refused, the other scheme too
     other = resolve_case({**case, "corrugation": {**case["corrugation"], "iterations": 3}})
+    with pytest.raises(CaseError, match="--out"):
+        run_corrugation(other, part, progress=False, plot=False)
+    swapped = {"rk4": "euler", "euler": "rk4"}[scheme]
+    other = resolve_case({**case, "corrugation": {**case["corrugation"], "scheme": swapped}})
     with pytest.raises(CaseError, match="--out"):
         run_corrugation(other, part, progress=False, plot=False)
 
