@@ -1,6 +1,6 @@
-"""The corrugation loop's step in the passages N (docs/corrugation.md, "Integration in the
-passages"): the Runge-Kutta step against the exact solution of a linear model of a corrugation
-harmonic, and on the real loop against a finer step."""
+"""The corrugation loop's step in the passages N (docs/corrugation.md,
+"Integration in the passages"): the Runge-Kutta step against the exact solution of a linear
+model of a corrugation harmonic, and on the real loop against a finer step."""
 
 import numpy as np
 import pytest
