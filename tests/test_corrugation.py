@@ -279,6 +279,7 @@ def test_speed_list_gives_one_row_per_speed_and_band(tmp_path):
             "min_wavelength_m": 0.04,
             "max_wavelength_m": 0.05,
             "settle_laps": 0,
+            "scheme": "euler",  # one lap per iteration: the rows do not depend on the scheme
         },
     )
     summary = run_corrugation(case, tmp_path / "o", [30.0, 45.0], progress=False, plot=True)
@@ -301,7 +302,12 @@ def test_too_few_modes_for_the_shortest_band_warn(tmp_path):
         rail={"modes_vertical": 6},
         # a long wavelength, which the 6 modes resolve (the run's own check stays quiet)
         excitation={"rail": [{"kind": "harmonic", "wavelength_m": 0.2, "amplitude_m": 1e-7}]},
-        corrugation={"iterations": 1, "settle_laps": 0, "min_wavelength_m": 0.016},
+        corrugation={
+            "iterations": 1,
+            "settle_laps": 0,
+            "min_wavelength_m": 0.016,
+            "scheme": "euler",  # the warning comes before any lap
+        },
     )
     with pytest.warns(ModalResolutionWarning, match="corrugation.min_wavelength_m"):
         run_corrugation(case, tmp_path / "o", [50.0], progress=False, plot=False)
