@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from railcyc.case import resolve_case
+from railcyc.case import CORRUGATION_SCHEMES, resolve_case
 from railcyc.corrugation import SCHEMES, passage_step, run_corrugation
 from test_corrugation import small_case
 
@@ -56,6 +56,30 @@ def test_step_converges_at_the_order_of_its_tableau(scheme, order, steps):
     # far above round-off.
     assert observed == pytest.approx(order, abs=0.1)
     assert fine > 1e-12
+
+
+def test_every_scheme_the_case_takes_has_a_tableau_of_its_order():
+    assert set(SCHEMES) == set(CORRUGATION_SCHEMES)
+    for scheme, order in (("rk4", 4), ("euler", 1)):
+        rows, b = SCHEMES[scheme]
+        a = np.zeros((len(b), len(b)))
+        for i, row in enumerate(rows, start=1):
+            a[i, : len(row)] = row
+        b, c = np.array(b), a.sum(axis=1)
+        # the order conditions up to the scheme's order (Butcher), on the tree of each
+        conditions = [(b.sum(), 1.0)]
+        if order >= 4:
+            conditions += [
+                (b @ c, 1 / 2),
+                (b @ c**2, 1 / 3),
+                (b @ a @ c, 1 / 6),
+                (b @ c**3, 1 / 4),
+                (b @ (c * (a @ c)), 1 / 8),
+                (b @ a @ c**2, 1 / 12),
+                (b @ a @ a @ c, 1 / 24),
+            ]
+        for value, expected in conditions:
+            assert value == pytest.approx(expected, rel=1e-15)
 
 
 def test_euler_is_the_explicit_step():

@@ -25,7 +25,7 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from .case import CORRUGATION_SCHEMES, check_corrugation_table, check_speed_list, resolve_case
+from .case import check_corrugation_table, check_speed_list, resolve_case
 from .errors import CaseError
 from .excitation import (
     BAND_CENTRES_M,
@@ -66,7 +66,6 @@ SCHEMES = {
     "rk4": (((0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)), (1 / 6, 1 / 3, 1 / 3, 1 / 6)),
     "euler": ((), (1.0,)),
 }
-assert tuple(SCHEMES) == CORRUGATION_SCHEMES
 
 
 @dataclass(frozen=True)
