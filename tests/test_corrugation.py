@@ -262,11 +262,11 @@ def test_outputs_and_resume_lose_no_iteration(scheme, tmp_path, monkeypatch):
     np.testing.assert_array_equal(np.load(part / "roughness.npz")["profile_m"], rough["profile_m"])
     # another case in the same folder is refused, the other scheme too
     other = resolve_case({**case, "corrugation": {**case["corrugation"], "iterations": 3}})
-    with pytest.raises(CaseError, match="--out"):
+    with pytest.raises(CaseError, match=r"--out.*corrugation.iterations: folder 2, this case 3"):
         run_corrugation(other, part, progress=False, plot=False)
     swapped = {"rk4": "euler", "euler": "rk4"}[scheme]
     other = resolve_case({**case, "corrugation": {**case["corrugation"], "scheme": swapped}})
-    with pytest.raises(CaseError, match="--out"):
+    with pytest.raises(CaseError, match=f"corrugation.scheme: folder '{scheme}'"):
         run_corrugation(other, part, progress=False, plot=False)
 
 

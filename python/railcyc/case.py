@@ -551,9 +551,10 @@ class ImplausibleCaseWarning(UserWarning):
 _F8 = 8
 #: Kernel cost of one right-hand-side evaluation per rail mode (all rails) and per rail seat
 #: (s), and the evaluations the stability check's Arnoldi iteration takes (46 to 220 measured
-#: over the presets, cars and flexible sleepers; a generous 2e3), from the kernel's cost per step (BENCHMARKS.md: the default 166 us, rigid2 51 us,
-#: four evaluations a step; the build itself, Simulation() without the check, took 0.03-0.12 s
-#: for the presets, 0.02-0.6 s the check): enough for "about", not for a schedule.
+#: over the presets, cars and flexible sleepers; a generous 2e3), from the kernel's cost per
+#: step (BENCHMARKS.md: the default 166 us, rigid2 51 us, four evaluations a step; the build
+#: itself, Simulation() without the check, took 0.03-0.12 s for the presets, 0.01-0.1 s the
+#: check): enough for "about", not for a schedule.
 _RHS_S_PER_MODE = 6e-9
 _RHS_S_PER_SEAT = 6e-8
 _STABILITY_RHS = 2000

@@ -308,16 +308,42 @@ def _fingerprint(case: dict, settings: CorrugationSettings) -> str:
     )
 
 
+def _differences(stored: dict, given: dict, shown: int = 3) -> str:
+    """The first keys (dotted) in which the folder's case and the given one differ, with both
+    values: what to change, or which key a newer railcyc added (absent in the folder)."""
+    out = []
+
+    def walk(a, b, key):
+        if isinstance(a, dict) and isinstance(b, dict):
+            for k in sorted(set(a) | set(b)):
+                walk(a.get(k, _ABSENT), b.get(k, _ABSENT), f"{key}.{k}" if key else k)
+        elif a != b:
+            out.append(f"{key.removeprefix('case.')}: folder {_shown(a)}, this case {_shown(b)}")
+
+    walk(stored, given, "")
+    more = f" and {len(out) - shown} more" if len(out) > shown else ""
+    return "; ".join(out[:shown]) + more
+
+
+_ABSENT = object()
+
+
+def _shown(value) -> str:
+    return "absent" if value is _ABSENT else repr(value)
+
+
 def _open_folder(folder: Path, case: dict, settings: CorrugationSettings) -> None:
     from .runner import write_case
 
     marker = folder / "corrugation_case.json"
     fingerprint = _fingerprint(case, settings)
     if marker.exists():
-        if marker.read_text() != fingerprint:
+        stored = marker.read_text()
+        if stored != fingerprint:
             raise CaseError(
                 f"--out {folder}: the folder holds a corrugation run of another case or speed "
-                "list; expected the same case to resume it, or a new folder"
+                f"list ({_differences(json.loads(stored), json.loads(fingerprint))}); expected "
+                "the same case to resume it, or a new folder"
             )
         return
     (folder / "iterations").mkdir(exist_ok=True)
