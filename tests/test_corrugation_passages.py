@@ -8,7 +8,7 @@ import scipy.linalg
 
 from railcyc.case import CORRUGATION_SCHEMES, resolve_case
 from railcyc.corrugation import SCHEMES, passage_step, run_corrugation
-from test_corrugation import small_case
+from test_corrugation import ROUGH, small_case
 
 
 def harmonic_block(growth_per_passage: float, rotation_per_passage: float) -> np.ndarray:
@@ -136,3 +136,23 @@ def test_rk4_growth_rate_matches_a_finer_step_where_euler_does_not(tmp_path):
     # a real z = 1.1 (measured 41 % low, the harmonic's phase turning as well): the test above
     # tells the schemes apart.
     assert euler < 0.8 * reference
+
+
+def test_the_filter_keeps_the_harmonic_at_half_the_shortest_band_whatever_the_round_off():
+    # a 3.6 m ring and 20 mm: harmonic 360 has exactly half the shortest wavelength (10 mm),
+    # and is kept for the ring length as given and as a sum of bays delivers it
+    import dataclasses
+
+    from railcyc.corrugation import corrugation_settings, wear_rate_m_per_passage
+
+    cells = 1440
+    x = np.arange(cells) * 3.6 / cells
+    work = np.cos(2 * np.pi * 360 * x / 3.6) + np.cos(2 * np.pi * 361 * x / 3.6)
+    case = small_case(excitation=ROUGH, corrugation={"min_wavelength_m": 0.02})
+    settings = corrugation_settings(case)
+    settings = dataclasses.replace(settings, wear_coefficient_m3_per_j=1.0)
+    for length in (3.6, 6 * 0.6, 3.5999999999999996, 3.6000000000000005):
+        kept = np.fft.rfft(wear_rate_m_per_passage(work[None, :], settings, length)[0])
+        # 360 kept whole, 361 (shorter than 10 mm) removed, to round-off of the transforms
+        assert abs(kept[360]) == pytest.approx(cells / 2, rel=1e-12)
+        assert abs(kept[361]) < 1e-9 * cells

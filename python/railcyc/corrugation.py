@@ -229,7 +229,10 @@ def wear_rate_m_per_passage(
     spectrum = np.fft.rfft(depth, axis=1)
     harmonic = np.arange(spectrum.shape[1])
     spectrum[:, 0] = 0.0
-    spectrum[:, harmonic > 2.0 * length_m / settings.min_wavelength_m] = 0.0
+    # a harmonic exactly at half the shortest band is kept whatever the round-off of the ring
+    # length (3.6 m can arrive as 3.5999999999999996: 1e-9 is far above that, far below a step)
+    highest = 2.0 * length_m / settings.min_wavelength_m * (1.0 + 1e-9)
+    spectrum[:, harmonic > highest] = 0.0
     return np.fft.irfft(spectrum, n=depth.shape[1], axis=1)
 
 
