@@ -41,7 +41,9 @@ def main() -> None:
             f"{time.perf_counter() - t0:.1f} s",
             flush=True,
         )
-    best = alternating_best_per_step(sims, args.steps, args.rounds)
+    best = alternating_best_per_step(
+        {name: sim.run_steps for name, sim in sims.items()}, args.steps, args.rounds
+    )
     print(
         f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}; "
         f"best of {args.rounds} alternating rounds of {args.steps} steps"

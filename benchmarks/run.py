@@ -72,18 +72,10 @@ def _case(name: str, extra: dict | None = None) -> dict:
 
 def _best_of(run_steps, steps: int, reps: int) -> dict:
     """The least wall and stepping-thread CPU time per step of `reps` calls of run_steps(steps)."""
-    walls, cpus = [], []
-    for _ in range(reps):
-        w0, c0 = time.perf_counter(), time.thread_time()
-        run_steps(steps)
-        walls.append(time.perf_counter() - w0)
-        cpus.append(time.thread_time() - c0)
-    return {
-        "wall_per_step": min(walls) / steps,
-        "cpu_per_step": min(cpus) / steps,
-        "steps": steps,
-        "reps": reps,
-    }
+    from timing import alternating_best_per_step
+
+    cpu, wall = alternating_best_per_step({"run": run_steps}, steps, reps)["run"]
+    return {"wall_per_step": wall, "cpu_per_step": cpu, "steps": steps, "reps": reps}
 
 
 def _time_kernel(job: dict) -> dict:

@@ -7,15 +7,16 @@ from __future__ import annotations
 import time
 
 
-def alternating_best_per_step(sims: dict, steps: int, rounds: int) -> dict:
+def alternating_best_per_step(runners: dict, steps: int, rounds: int) -> dict:
     """{name: (cpu_s, wall_s)} per step, each the least over ``rounds`` rounds in which every
-    simulation of ``sims`` (name -> Simulation) runs ``steps`` steps in turn; CPU is the
-    stepping thread's (the kernel steps with the GIL released, on the calling thread)."""
-    best = {name: [float("inf"), float("inf")] for name in sims}
+    runner of ``runners`` (name -> a callable taking a step count, e.g. a Simulation's
+    ``run_steps``) runs ``steps`` steps in turn; CPU is the calling thread's (the kernel steps
+    with the GIL released, on the calling thread)."""
+    best = {name: [float("inf"), float("inf")] for name in runners}
     for _ in range(rounds):
-        for name, sim in sims.items():
+        for name, run_steps in runners.items():
             w0, c0 = time.perf_counter(), time.thread_time()
-            sim.run_steps(steps)
+            run_steps(steps)
             cpu, wall = time.thread_time() - c0, time.perf_counter() - w0
             best[name] = [min(best[name][0], cpu / steps), min(best[name][1], wall / steps)]
     return {name: (cpu, wall) for name, (cpu, wall) in best.items()}

@@ -23,7 +23,9 @@ def main() -> None:
         )
         for label, output in (("plain", {}), ("vehicle", {"vehicle": ["wheel_0_z"]}))
     }
-    timed = alternating_best_per_step(sims, STEPS, ROUNDS)
+    timed = alternating_best_per_step(
+        {label: sim.run_steps for label, sim in sims.items()}, STEPS, ROUNDS
+    )
     best = {label: cpu for label, (cpu, _) in timed.items()}
     us = {label: round(t * 1e6, 2) for label, t in best.items()}
     print(
