@@ -20,11 +20,15 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-import scipy.sparse.linalg
-import threadpoolctl
 
 from railcyc.case import resolve_case
-from railcyc.simulate import Simulation, _rk4_boundary_step, rk4_stability_bound
+from railcyc.simulate import (
+    Simulation,
+    _rk4_boundary_step,
+    jacobian_product,
+    largest_eigenvalues,
+    rk4_stability_bound,
+)
 
 
 def probe(preset: str) -> None:
@@ -47,21 +51,8 @@ def probe(preset: str) -> None:
             out[qd] = -(omega**2) * v[q] - 2.0 * zeta * omega * v[qd]
         return out
 
-    f0 = core.rhs(0.0, y)
-    y_scale = 1e-7 * (1.0 + np.abs(y).max())
-
-    def rest(v):
-        v = np.asarray(v).ravel()
-        eps = y_scale / np.linalg.norm(v)
-        return (core.rhs(0.0, y + eps * v) - f0) / eps - oscillators(v)
-
-    op = scipy.sparse.linalg.LinearOperator((n, n), matvec=rest, dtype=float)
-    with threadpoolctl.threadpool_limits(limits=1, user_api="blas"):
-        try:
-            # a few digits of the largest moduli are all a step bound needs
-            values = scipy.sparse.linalg.eigs(op, k=6, which="LM", tol=1e-4, maxiter=20 * n)[0]
-        except scipy.sparse.linalg.ArpackNoConvergence as partial:
-            values = partial.eigenvalues  # a cluster of near-equal moduli: the converged ones
+    jacobian = jacobian_product(core, y)
+    values = largest_eigenvalues(lambda v: jacobian(v) - oscillators(np.ravel(v)), n)[0]
     bounds = [(_rk4_boundary_step(complex(lam)), lam) for lam in values]
     h_rest, lam_rest = min(bounds, key=lambda b: b[0])
     top_hz = float(omega.max()) / (2.0 * np.pi)

@@ -33,21 +33,15 @@ def test_arnoldi_bound_equals_the_bound_from_every_eigenvalue():
     import numpy as np
 
     from railcyc.case import resolve_case
-    from railcyc.simulate import Simulation, rk4_stability_bound
+    from railcyc.simulate import Simulation, jacobian_product, rk4_stability_bound
 
     case = resolve_case(
         {"preset": "paper", "track": {"rails": 1, "bays": 8}, "rail": {"modes_vertical": 15}}
     )
     sim = Simulation(case, check_stability=False)
     core, y = sim.core, sim.core.state
-    n = y.size
-    f0 = core.rhs(0.0, y)
-    eps = 1e-7 * (1.0 + np.abs(y).max())  # the check's own step for its products
-    jac = np.empty((n, n))
-    for i in range(n):
-        e = np.zeros(n)
-        e[i] = eps
-        jac[:, i] = (core.rhs(0.0, y + e) - f0) / eps
+    product = jacobian_product(core, y)  # the check's own finite-difference products
+    jac = np.column_stack([product(e) for e in np.eye(y.size)])
     dense = min(_rk4_boundary_step(complex(lam)) for lam in np.linalg.eigvals(jac))
     # the Arnoldi tolerance 1e-3 bounds each Ritz value's relative error, and the bound goes
     # as 1/|lambda|: 2e-3 leaves room for the finite differences of the two Jacobians

@@ -27,6 +27,8 @@ __all__ = [
     "quasi_static_velocities",
     "check_rails_held",
     "rk4_stability_bound",
+    "jacobian_product",
+    "largest_eigenvalues",
     "StabilityReport",
 ]
 
@@ -255,13 +257,9 @@ def _describe_state_index(model: Model, index: int) -> str:
     return f"{kind}vehicle coordinate {model.vehicle.coordinates[i]} (with the contact)"
 
 
-def rk4_stability_bound(core, model: Model, y: np.ndarray) -> StabilityReport:
-    """Largest stable RK4 step of the system linearised at y (docs/model.md section 9).
-
-    The eigenvalues of largest modulus of the Jacobian (Arnoldi on finite-difference products,
-    so contact, pads and ballast all count) are each placed on the boundary of the RK4 stability
-    region |R(h lambda)| = 1; the smallest such h is the bound.
-    """
+def jacobian_product(core, y: np.ndarray):
+    """v -> J v, the Jacobian of the kernel's right-hand side at (0, y) applied to v, by a
+    forward difference along v (a step of 1e-7 of the state's scale over |v|)."""
     n = y.size
     f0 = core.rhs(0.0, y)
     y_scale = 1e-7 * (1.0 + np.abs(y).max())
@@ -274,17 +272,33 @@ def rk4_stability_bound(core, model: Model, y: np.ndarray) -> StabilityReport:
         eps = y_scale / norm
         return (core.rhs(0.0, y + eps * v) - f0) / eps
 
+    return matvec
+
+
+def largest_eigenvalues(matvec, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(values, vectors): the ten eigenvalues of largest modulus of the n x n operator
+    ``matvec`` (fewer for a tiny system), by Arnoldi, each to 1e-3 of its modulus."""
     op = scipy.sparse.linalg.LinearOperator((n, n), matvec=matvec, dtype=float)
     k = min(10, n - 2)
     # Arnoldi makes thousands of vector-sized BLAS calls: threaded BLAS wakes its workers for
     # each, which on a busy machine costs more than the work (5.4 s against 2.0 s for the
     # default case's check, measured side by side)
     with threadpoolctl.threadpool_limits(limits=1, user_api="blas"):
-        # tol bounds each Ritz value's relative error and the bound goes as 1/|lambda|, so
+        # tol bounds each Ritz value's relative error and a step bound goes as 1/|lambda|, so
         # 1e-3 places it within 0.1 %, far inside the step's margin (STABILITY_MARGIN); against
         # tol = 1e-6 it agreed to 1e-5 on the paper's cases, the default at 5 and 40 m/s, cars
         # and flexible sleepers, with 5 to 10 times fewer products (the default's 0.8 s to 0.1 s)
-        values, vectors = scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=1e-3, maxiter=20 * n)
+        return scipy.sparse.linalg.eigs(op, k=k, which="LM", tol=1e-3, maxiter=20 * n)
+
+
+def rk4_stability_bound(core, model: Model, y: np.ndarray) -> StabilityReport:
+    """Largest stable RK4 step of the system linearised at y (docs/model.md section 9).
+
+    The eigenvalues of largest modulus of the Jacobian (Arnoldi on finite-difference products,
+    so contact, pads and ballast all count) are each placed on the boundary of the RK4 stability
+    region |R(h lambda)| = 1; the smallest such h is the bound.
+    """
+    values, vectors = largest_eigenvalues(jacobian_product(core, y), y.size)
     best = (math.inf, 0)
     for i, lam in enumerate(values):
         h = _rk4_boundary_step(complex(lam))
