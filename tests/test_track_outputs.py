@@ -68,7 +68,7 @@ def test_ballast_pressure_default_is_the_sleepers_underside():
     assert sleeper["bearing_area_m2"] == pytest.approx(width * sleeper["length_m"], abs=0.005)
 
 
-def static_moment_increment(j: int, wheel_at_m: float):
+def static_moment_increment(j: int, wheel_at_m: float, modes: int = 300, r: bool = False):
     """The rail moment over the seat of sleeper j and at the mid-span after it, per wheel load
     increment, on the slender half-track of 0.15 m bays (tests/test_classical.py) with its wheel
     at ``wheel_at_m``: the increment from 20 to 40 kN removes the weights' own moment and keeps
@@ -76,8 +76,9 @@ def static_moment_increment(j: int, wheel_at_m: float):
     values = []
     for axle in (4e4, 8e4):
         case = slender_half_track(
-            0.15, axle_load_n=axle, speed_m_per_s=0.0, start_position_m=wheel_at_m
+            0.15, axle_load_n=axle, speed_m_per_s=0.0, start_position_m=wheel_at_m, modes=modes
         )
+        case["rail"]["residual_flexibility"] = r
         case["output"]["rail_bending"] = [j]
         sim = Simulation(case, check_stability=False)
         values.append(static_records_of(sim))
@@ -121,17 +122,49 @@ def test_rail_moment_under_a_static_load_is_zimmermanns_less_the_truncated_modes
     assert foot[at] > 0 > head[at]  # sagging under the wheel: the foot in tension
 
 
-def test_rail_bending_is_refused_with_the_residual_flexibility():
-    # the moment would miss the residual flexibility's static part: refused before any work
-    case = resolve_case(
-        {
-            "preset": "paper",
-            "rail": {"residual_flexibility": True},
-            "output": {"rail_bending": [3]},
-        }
-    )
-    with pytest.raises(CaseError, match="rail_bending is not available with rail.residual"):
-        Simulation(case)
+def discrete_support_moment(load_n: float, bay_m: float, load_at_m: float, at_m: float) -> float:
+    """The sagging moment at ``at_m`` of a free Euler beam (the slender rail) on springs of
+    K_FOUNDATION * bay at every seat (j + 1/2) bay, j = 0..239, under ``load_n`` at
+    ``load_at_m``: w = a + b x + sum_j F_j |x - x_j|^3 / (12 EI) (w and F down), with
+    F = -k w at the springs and the load's F = P, sum F = 0 and sum F x = 0 (no shear or moment
+    at the free ends), solved directly; then M = -EI w'' = -sum_j F_j |x - x_j| / 2. It shares
+    nothing with railcyc: no modes, no ring, no R."""
+    seats = (np.arange(240) + 0.5) * bay_m
+    k = K_FOUNDATION * bay_m
+    n = seats.size
+    # unknowns: the spring forces F_i, then a, b
+    green = np.abs(np.subtract.outer(seats, seats)) ** 3 / (12.0 * EI)
+    load_green = np.abs(seats - load_at_m) ** 3 / (12.0 * EI)
+    lhs = np.zeros((n + 2, n + 2))
+    rhs = np.zeros(n + 2)
+    # F_i + k (a + b x_i + sum_j F_j g_ij + P g_iP) = 0
+    lhs[:n, :n] = np.eye(n) + k * green
+    lhs[:n, n] = k
+    lhs[:n, n + 1] = k * seats
+    rhs[:n] = -k * load_n * load_green
+    lhs[n, :n], rhs[n] = 1.0, -load_n
+    lhs[n + 1, :n], rhs[n + 1] = seats, -load_n * load_at_m
+    forces = np.linalg.solve(lhs, rhs)[:n]
+    return -0.5 * (np.sum(forces * np.abs(at_m - seats)) + load_n * abs(at_m - load_at_m))
+
+
+@pytest.mark.parametrize("where", ["seat", "mid-span"])
+def test_rail_moment_with_r_is_the_discretely_supported_beams_whatever_the_modes(where):
+    j, bay = 120, 0.15
+    wheel_at = (j + 0.5) * bay if where == "seat" else (j + 1.0) * bay
+    load = 2e4  # the increment of the wheel load
+    # 160 and 320 modes: the shortest kept wavelength (0.45 and 0.22 m) within R's reach of
+    # 3 bays (0.45 m), which the band needs (with 40 modes, 1.8 m, R reaches past its band)
+    for modes in (160, 320):
+        moment, foot, _, _ = static_moment_increment(j, wheel_at, modes=modes, r=True)
+        for at, x in enumerate(((j + 0.5) * bay, (j + 1.0) * bay)):
+            expected = discrete_support_moment(load, bay, wheel_at, x)
+            # with R the static moment is the whole beam's, not less a truncated tail (5 % of
+            # it with 300 modes alone): what is left is R's band, measured 2e-4 to 5e-4 of the
+            # moment; 1e-3 keeps a margin and still fails a moment without R's part, or with
+            # the head's or the pads' part missing (0.4 % or more)
+            assert moment[at] == pytest.approx(expected, rel=1e-3), (modes, at)
+        assert foot[at] == pytest.approx(moment[at] * 0.081 / 30.55e-6, rel=1e-12)
 
 
 def test_rail_bending_names_a_sleeper_beyond_the_track():

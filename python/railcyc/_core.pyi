@@ -91,6 +91,7 @@ class ProbeSpec(TypedDict):
     bed: NotRequired[NDArray[np.float64]]
     bed_rate: NotRequired[NDArray[np.float64]]
     seat: NotRequired[int]
+    component: NotRequired[int]
     coordinate: NotRequired[int]
     rail: NotRequired[int]
 

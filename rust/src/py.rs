@@ -626,6 +626,8 @@ spec! {
         #[pyo3(default)]
         seat: Option<usize>,
         #[pyo3(default)]
+        component: Option<usize>,
+        #[pyo3(default)]
         coordinate: Option<usize>,
         #[pyo3(default)]
         rail: Option<usize>,
@@ -686,7 +688,9 @@ impl ProbeSpec<'_> {
                     )
                     .into());
                 }
-                Probe::Pad { seat }
+                // the vertical force unless a component is named
+                let component = self.component.unwrap_or(2);
+                Probe::Pad { seat, component }
             }
             "rail_moment" => {
                 // the rail index and the shape's length are checked by System::with_probes

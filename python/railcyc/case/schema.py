@@ -877,7 +877,7 @@ class OutputTable(_Table):
     )
     rail_bending: Optional[list[int]] = key(
         None,
-        note="`[sleeper, ...]`, indices 0 ... bays - 1; not with `rail.residual_flexibility`",
+        note="`[sleeper, ...]`, indices 0 ... bays - 1",
         meaning=(
             "record the rail's vertical bending moment and the bending stress at its foot and"
             " head over the seat of each of these sleepers and at the mid-span after it, on"

@@ -18,7 +18,13 @@ from ..errors import CaseError, check_count, check_finite_number
 from .excitation import profiles_for_vehicle
 from .modal import W_Z, ModalBasis, rail_directions, rail_modal_basis, vertical_moment_shapes
 from .rail import RailSection
-from .residual import BAND_BAYS, TAPER_BAYS, kernel_residual_spec
+from .residual import (
+    BAND_BAYS,
+    TAPER_BAYS,
+    kernel_residual_spec,
+    residual_moment_per_force,
+    wrap_distance,
+)
 from .sleeper import apply_ballast_gaps, flexible_sleeper, rigid_sleeper
 from .substructure import ModalSubstructure
 from .vehicle import VehicleModel, build_vehicle, car_wheel_span_m, coordinate_unit
@@ -300,14 +306,76 @@ def rail_bending_sections(case: dict) -> list:
     """``output.rail_bending``, validated: ``(sleeper, x_m)`` of each rail section recorded, the
     seat of each listed sleeper then the mid-span after it."""
     sleepers = sleeper_list_output(case, "rail_bending")
-    if sleepers and case["rail"]["residual_flexibility"]:
-        raise CaseError(
-            "output.rail_bending is not available with rail.residual_flexibility = true yet: "
-            "the moment comes from the rail modes alone, without the residual flexibility's "
-            "part; use rail.residual_flexibility = false"
-        )
     bay = case["track"]["bay_length_m"]
     return [(j, x) for j in sleepers for x in ((j + 0.5) * bay, (j + 1.0) * bay)]
+
+
+def seat_layout(case: dict, sleepers: list) -> tuple[np.ndarray, np.ndarray]:
+    """``(x_m, rail)`` of every seat, in the kernel's global seat order (sleeper by sleeper)."""
+    bay = case["track"]["bay_length_m"]
+    seat_x = np.concatenate(
+        [(j + 0.5) * bay + np.asarray(s.seat_offset_x_m) for j, s in enumerate(sleepers)]
+    )
+    seat_rail = np.concatenate([np.asarray(s.seat_rail) for s in sleepers])
+    return seat_x, seat_rail.astype(np.int64)
+
+
+#: The hidden channel of the pad forces R's part of the rail moment reads (``derived_channels``
+#: folds it into ``rail_moment_n_m`` and drops it).
+_MOMENT_PADS = "_pad_forces_for_rail_moment"
+
+
+def residual_moment_pads(model: "Model") -> tuple[list, np.ndarray]:
+    """With R, the pad force components each recorded rail section needs for R's part of its
+    moment: ``(probes, coefficients)``, ``coefficients`` (probes, sections * rails) in N m per
+    N (or per N m), the sections and rails in ``rail_moment_n_m``'s order. The seats are those
+    of the section's rail within R's reach; the components those R couples to the moment."""
+    sections = rail_bending_sections(model.case)
+    if model.residual is None or not sections:
+        return [], np.zeros((0, len(sections) * model.rails))
+    bay = model.case["track"]["bay_length_m"]
+    seat_x, seat_rail = seat_layout(model.case, model.sleepers)
+    reach = (BAND_BAYS + TAPER_BAYS) * bay
+    z_foot = -model.rail.foot_below_axis_m
+    probe_list: list[dict] = []
+    columns: list[tuple[int, np.ndarray]] = []
+    for s, (_, x) in enumerate(sections):
+        for r in range(model.rails):
+            seats = np.flatnonzero(seat_rail == r)
+            d = wrap_distance(x - seat_x[seats], model.length_m)
+            near = np.abs(d) < reach
+            per_force = residual_moment_per_force(model.rail, model.basis, bay, d[near], z_foot)
+            for seat, row in zip(seats[near], per_force):
+                for component in np.flatnonzero(row != 0.0):
+                    columns.append((s * model.rails + r, row[component]))
+                    probe_list.append(
+                        {"kind": "pad_force", "seat": int(seat), "component": int(component)}
+                    )
+    coefficients = np.zeros((len(probe_list), len(sections) * model.rails))
+    for i, (column, value) in enumerate(columns):
+        coefficients[i, column] = value
+    return probe_list, coefficients
+
+
+def residual_moment_of_heads(model: "Model", channels: dict) -> np.ndarray:
+    """With R, its part of ``rail_moment_n_m`` (records, sections, rails) from the wheels'
+    normal forces, which press each rail's head where its wheels stand (``contact_position_m``).
+    The creep forces do not act through R, so they add nothing here."""
+    sections = rail_bending_sections(model.case)
+    normal, position = channels["normal_force_n"], channels["contact_position_m"]
+    out = np.zeros((normal.shape[0], len(sections), model.rails))
+    bay = model.case["track"]["bay_length_m"]
+    reach = (BAND_BAYS + TAPER_BAYS) * bay
+    z_head = model.rail.head_above_axis_m
+    for s, (_, x) in enumerate(sections):
+        for w, r in enumerate(model.vehicle.wheel_rail):
+            d = wrap_distance(x - position[:, w], model.length_m)
+            near = np.abs(d) < reach
+            if near.any():
+                per_force = residual_moment_per_force(model.rail, model.basis, bay, d[near], z_head)
+                # the wheel presses the head down: the force on the rail is -N along z
+                out[near, s, r] -= per_force[:, 2] * normal[near, w]
+    return out
 
 
 def probes(model: "Model") -> tuple[list, dict]:
@@ -370,6 +438,10 @@ def probes(model: "Model") -> tuple[list, dict]:
             len(sections) * model.rails,
             (len(sections), model.rails),
         )
+        moment_pads, _ = residual_moment_pads(model)
+        if moment_pads:
+            layout[_MOMENT_PADS] = (len(probe_list), len(moment_pads), None)
+            probe_list.extend(moment_pads)
     if model.record_supports:
         chosen = model.vertical_supports()
         start = len(probe_list)
@@ -419,6 +491,16 @@ def derived_channels(model: "Model", channels: dict) -> dict:
     if "ballast_force_n" in channels:
         area = model.case["sleeper"]["bearing_area_m2"]
         channels["ballast_pressure_pa"] = ballast_pressure_pa(channels["ballast_force_n"], area)
+    if model.residual is not None and "rail_moment_n_m" in channels:
+        # R's part: the pads near each section and the wheels' normal forces through R
+        _, coefficients = residual_moment_pads(model)
+        pads = channels.pop(_MOMENT_PADS)
+        moment = channels["rail_moment_n_m"]
+        channels["rail_moment_n_m"] = (
+            moment
+            + (pads @ coefficients).reshape(moment.shape)
+            + residual_moment_of_heads(model, channels)
+        )
     if "rail_moment_n_m" in channels:
         foot, head = model.rail.bending_stress_pa(channels["rail_moment_n_m"])
         channels["rail_foot_stress_pa"], channels["rail_head_stress_pa"] = foot, head
@@ -440,11 +522,8 @@ def residual_spec(case, rail, basis, sleepers, pad_stiffness, pad_damping) -> Op
     in the kernel's global order: docs/residual-flexibility.md."""
     if not rail.residual_flexibility:
         return None
+    seat_x, seat_rail = seat_layout(case, sleepers)
     bay = case["track"]["bay_length_m"]
-    seat_x = np.concatenate(
-        [(j + 0.5) * bay + np.asarray(s.seat_offset_x_m) for j, s in enumerate(sleepers)]
-    )
-    seat_rail = np.concatenate([np.asarray(s.seat_rail) for s in sleepers])
     return kernel_residual_spec(rail, basis, bay, seat_x, seat_rail, pad_stiffness, pad_damping)
 
 

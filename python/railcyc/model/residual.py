@@ -45,6 +45,7 @@ __all__ = [
     "residual_table",
     "head_coupling",
     "wrap_distance",
+    "residual_moment_per_force",
 ]
 
 #: Axis components of each direction: bending (displacement, rotation), torsion (rotation).
@@ -274,6 +275,27 @@ PAD_BAND_BAYS = 2.0
 def wrap_distance(d, length_m: float) -> np.ndarray:
     """Distances on the ring taken to the nearest image, in [-length_m / 2, length_m / 2)."""
     return (np.asarray(d) + 0.5 * length_m) % length_m - 0.5 * length_m
+
+
+def residual_moment_per_force(
+    rail: RailSection, basis: ModalBasis, bay_length_m: float, distance_m, z_m: float
+) -> np.ndarray:
+    """(n, 6): R's part of the rail's vertical bending moment (N m, sagging positive, as
+    ``railcyc.model.modal.vertical_moment_shapes``) at ``x`` per force and moment 6-vector on
+    the rail at height ``z_m`` at ``x - d``: ``-EI dR/dd`` of the rotation ``psi_y``, mapped by
+    ``T(z)``, within the kernel's band and tapered as R is (docs/residual-flexibility.md,
+    "Outputs with R"). At ``d = 0`` a moment load makes the bending moment jump; there it is the
+    mean of both sides, as the modal sum gives."""
+    d = np.atleast_1d(np.asarray(distance_m, dtype=float))
+    slope = residual_flexibility(rail, basis, d, slope=True)
+    # the side d < 0 of d = 0: dR/dd(0-) = -dR/dd(0+)^T (R(-d) = R(d)^T)
+    at_load = d == 0.0
+    slope[at_load] = 0.5 * (slope[at_load] - np.swapaxes(slope[at_load], 1, 2))
+    band, taper = BAND_BAYS * bay_length_m, TAPER_BAYS * bay_length_m
+    weight, _ = _taper(np.abs(d), band, taper)
+    bending_stiffness = rail.youngs_modulus_pa * rail.second_moment_vertical_m4
+    per_axis_force = -bending_stiffness * slope[:, PSI_Y, :]  # (n, 5)
+    return weight[:, None] * (per_axis_force @ section_matrix(z_m).T)
 
 
 def equivalent_pads(

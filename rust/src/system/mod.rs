@@ -96,8 +96,10 @@ pub enum Probe {
         bed: Vec<f64>,
         bed_rate: Vec<f64>,
     },
-    /// Vertical force in the pad of a seat (global seat index), compressive positive (N).
-    Pad { seat: usize },
+    /// Component `component` (0..6: x, y, z forces, then moments about x, y, z; N or N m)
+    /// of the force the pad of a seat (global seat index) exerts on the rail: component 2 is
+    /// the vertical force, compressive positive.
+    Pad { seat: usize, component: usize },
     /// Linear in the modal displacements of one rail: shape . q (the rail's bending moment at
     /// a fixed point, its shape built from the mode shapes by railcyc.model.rail).
     Rail { rail: usize, shape: Vec<f64> },
@@ -767,9 +769,12 @@ impl System {
                         return Err(bad("support", s, n_s));
                     }
                 }
-                Probe::Pad { seat } => {
+                Probe::Pad { seat, component } => {
                     if *seat >= self.n_seats() {
                         return Err(bad("seat", *seat, self.n_seats()));
+                    }
+                    if *component >= 6 {
+                        return Err(bad("component", *component, 6));
                     }
                 }
                 Probe::Rail { rail, shape: s } => {
@@ -827,7 +832,7 @@ impl System {
                     let ground: f64 = supports.iter().map(|&k| s.supports[k].force(q, v)).sum();
                     ground + dot(bed, q) + dot(bed_rate, v)
                 }
-                Probe::Pad { seat } => -self.pad_force(ws, *seat, y)[2],
+                Probe::Pad { seat, component } => -self.pad_force(ws, *seat, y)[*component],
                 Probe::Rail { rail, shape } => dot(shape, &y[self.rail_range(*rail)]),
                 Probe::Vehicle {
                     coordinate,
@@ -1300,10 +1305,21 @@ mod tests {
             .unwrap();
         assert!(err.to_string().contains("probe 0 shape"), "{err}");
         let err = s()
-            .with_probes(vec![Probe::Pad { seat: 2 * BAYS }])
+            .with_probes(vec![Probe::Pad {
+                seat: 2 * BAYS,
+                component: 2,
+            }])
             .err()
             .unwrap();
         assert!(err.to_string().contains("probe 0 seat"), "{err}");
+        let err = s()
+            .with_probes(vec![Probe::Pad {
+                seat: 0,
+                component: 6,
+            }])
+            .err()
+            .unwrap();
+        assert!(err.to_string().contains("probe 0 component"), "{err}");
         let err = s()
             .with_probes(vec![Probe::Ballast {
                 sub: 1,
@@ -1331,7 +1347,12 @@ mod tests {
             .err()
             .unwrap();
         assert!(err.to_string().contains("probe 0 rail"), "{err}");
-        let ok = s().with_probes(vec![Probe::Pad { seat: 3 }]).unwrap();
+        let ok = s()
+            .with_probes(vec![Probe::Pad {
+                seat: 3,
+                component: 2,
+            }])
+            .unwrap();
         assert_eq!(ok.n_probes(), 1);
     }
 
