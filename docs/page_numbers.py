@@ -194,6 +194,22 @@ SOURCES = (
         pages=("docs/trains.md",),
     ),
     Source(
+        name="corrugation_checks",
+        script="docs/corrugation_checks.py",
+        kind="fast",
+        inputs=(
+            "tests/test_corrugation.py",
+            "tests/test_corrugation_passages.py",
+            "tests/test_corrugation_linear.py",
+        ),
+        rel_tol=5e-4,
+        abs_tol=1e-6,
+        why="the page prints 2 or 3 significant digits of ratios and errors: another machine's "
+        "round-off moves them by 1e-9 or so, a change of the model by more than half a unit of "
+        "the last digit",
+        pages=("docs/corrugation.md",),
+    ),
+    Source(
         name="corrugation",
         script="docs/corrugation_numbers.py",
         kind="slow",

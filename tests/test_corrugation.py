@@ -120,37 +120,54 @@ def smooth(values: np.ndarray, cells: int) -> np.ndarray:
     return np.real(np.fft.ifft(np.fft.fft(values) * np.fft.fft(kernel)))
 
 
-@pytest.mark.parametrize("traction_creepage", [2e-3, 5e-2])
-def test_steady_wear_is_fastsims_frictional_power(traction_creepage):
+def steady_wear_measures(traction_creepage: float) -> dict:
+    """What ``test_steady_wear_is_fastsims_frictional_power`` checks, measured (docs/corrugation.md
+    quotes it through docs/corrugation_checks.py): the kernel's work per area over one lap
+    against the closed form, as means over the ring and point by point after 50 mm smoothing."""
     lap = steady_lap(traction_creepage)
     work = lap["work"]
+    closed = lay_down(lap, lap["power"])
+    a, b = smooth(work, 50), smooth(closed, 50)
+    full = lay_down(lap, lap["full_slip_power"])
+    return {
+        "creepage_over_traction": (-lap["xi"] / traction_creepage).tolist(),
+        "spin_over_power": float(np.max(lap["spin_power"]) / np.min(lap["power"])),
+        "mean_error": float(work.mean() / closed.mean() - 1.0),
+        "smoothed_max_error": float(np.max(np.abs(a / b - 1.0))),
+        "variation": float(np.ptp(b) / b.mean()),
+        "force_ratio_min": float(np.min(lap["force_ratio"])),
+        "force_ratio_max": float(np.max(lap["force_ratio"])),
+        "full_slip_mean_error": float(work.mean() / full.mean() - 1.0),
+    }
+
+
+@pytest.mark.parametrize("traction_creepage", [2e-3, 5e-2])
+def test_steady_wear_is_fastsims_frictional_power(traction_creepage):
+    m = steady_wear_measures(traction_creepage)
     # the lap is stationary: the creepage holds (traction turns the wheel faster, xi < 0;
     # within 20 % of the traction creepage: the rail head's longitudinal motion adds to it)
     # and spin does no work worth counting
-    assert np.all(np.abs(-lap["xi"] / traction_creepage - 1.0) < 0.2)
-    assert np.max(lap["spin_power"]) < 1e-3 * np.min(lap["power"])
-    closed = lay_down(lap, lap["power"])
+    assert np.all(np.abs(np.array(m["creepage_over_traction"]) - 1.0) < 0.2)
+    assert m["spin_over_power"] < 1e-3
     # Mean over the ring: the work per area averaged across the patch width, per passage, is
     # the power over V times 2b. The element powers telescope to -V (xi F_x + eta F_y) to
     # second order in the element length (a strip model of the 20 x 20 march: 0.1 % parabolic
     # bound, measured here below 0.5 %), so 1 %.
-    assert work.mean() == pytest.approx(closed.mean(), rel=0.01)
+    assert abs(m["mean_error"]) < 0.01
     # Point by point, after both are smoothed over 50 mm (the patch, 2a = 12 mm, spreads the
     # kernel's deposit; the closed form sits at the contact point): the sleeper-passage
     # variation of a few % is followed to 1 %.
-    a, b = smooth(work, 50), smooth(closed, 50)
-    assert np.max(np.abs(a / b - 1.0)) < 0.01
-    assert np.ptp(b) / b.mean() > 0.005  # there is a variation to follow
+    assert m["smoothed_max_error"] < 0.01
+    assert m["variation"] > 0.005  # there is a variation to follow
     if traction_creepage > 0.01:
         # full slip (8 times Carter's saturation creepage): |F| = mu N and the work is mu N
         # times the slip velocity over the time the patch takes to pass, per unit width:
         # mu N |xi| / (2 b). The mid-point sum of p_z differs from N by 0.2 %, so 1 %.
-        assert np.all(lap["force_ratio"] > 0.99)
-        full = lay_down(lap, lap["full_slip_power"])
-        assert work.mean() == pytest.approx(full.mean(), rel=0.01)
+        assert m["force_ratio_min"] > 0.99
+        assert abs(m["full_slip_mean_error"]) < 0.01
     else:
         # partial slip: well below mu N
-        assert np.all(lap["force_ratio"] < 0.8)
+        assert m["force_ratio_max"] < 0.8
 
 
 def test_wear_over_one_lap_covers_the_ring_once():

@@ -22,11 +22,11 @@ The prediction, per wavelength (omega = 2 pi V / lambda, time dependence exp(i o
 
 What the linear model leaves out: the creepage the rail head's longitudinal motion adds (the
 vertical bending turns the head; with the head at its real 91 mm above the axis the loop's growth
-at the pinned-pinned wavelength is a third lower than with it 20 mm above, so the check puts the
-head 20 mm above the axis, where the steady creepage moves by 0.3 %), the parametric excitation of
-a wheel moving along the bay (the receptance is taken as if the wheel stood at each position), the
-wheelset's longitudinal and pitch dynamics (the creepage is held at its operating value) and the
-wave travel of the moving load.
+at the pinned-pinned wavelength is lower than with it 20 mm above, by the ratio docs/corrugation.md
+quotes from docs/corrugation_checks.py, so the check puts the head 20 mm above the axis), the
+parametric excitation of a wheel moving along the bay (the receptance is taken as if the wheel
+stood at each position), the wheelset's longitudinal and pitch dynamics (the creepage is held at
+its operating value) and the wave travel of the moving load.
 """
 
 import math
@@ -59,7 +59,7 @@ POSITIONS_M = 0.3 + np.linspace(0.0, 0.3, 7)
 WEIGHTS = np.r_[0.5, np.ones(5), 0.5] / 6.0
 
 
-def time_domain() -> tuple:
+def time_domain(head_above_axis_m: float = HEAD_M) -> tuple:
     case = resolve_case(
         {
             # the paper preset: the creep forces act on every rail mode, as in the linear
@@ -68,7 +68,10 @@ def time_domain() -> tuple:
             "track": {"bays": BAYS},
             # the head 20 mm above the axis instead of 91 mm: the creepage its longitudinal
             # motion adds, which the linear model leaves out, shrinks 4.5 times
-            "rail": {"max_frequency_hz": MAX_FREQUENCY_HZ, "head_above_axis_m": HEAD_M},
+            "rail": {
+                "max_frequency_hz": MAX_FREQUENCY_HZ,
+                "head_above_axis_m": head_above_axis_m,
+            },
             "vehicle": {"traction_creepage": TRACTION_CREEPAGE},
             "excitation": {
                 "rail": [
@@ -160,12 +163,24 @@ def prediction(xi: float, n: float) -> np.ndarray:
     return np.array(out)
 
 
-@pytest.mark.slow  # over ~10 s: CI runs it after the quick suite
-def test_small_sinusoids_grow_as_the_linearised_prediction():
+def small_amplitude_measures() -> dict:
+    """Per sinusoid (37.5, 30, 25 mm): the loop's growth (dB per 10^6 passages, -k Re(Q) 10^6
+    20 / ln 10) and the time domain's Q over the prediction, its real part and its modulus."""
     q, xi, n = time_domain()
     predicted = prediction(xi, n)
-    # growth per 10^6 passages in dB, -k Re(Q) 10^6 20/ln 10: clearly positive for all three
-    growth_db = -WEAR_COEFFICIENT * q.real * 1e6 * 20 / math.log(10)
+    return {
+        "wavelength_mm": [1e3 * LENGTH_M / m for m in HARMONICS],
+        "growth_db_per_1e6": (-WEAR_COEFFICIENT * q.real * 1e6 * 20 / math.log(10)).tolist(),
+        "real_ratio": (q.real / predicted.real).tolist(),
+        "magnitude_ratio": (np.abs(q) / np.abs(predicted)).tolist(),
+    }
+
+
+@pytest.mark.slow  # over ~10 s: CI runs it after the quick suite
+def test_small_sinusoids_grow_as_the_linearised_prediction():
+    m = small_amplitude_measures()
+    growth_db = np.array(m["growth_db_per_1e6"])
+    # clearly positive for all three
     assert np.all(growth_db > 50.0), growth_db
     # Time domain over prediction, measured: real parts (the growth) 1.090, 0.923, 0.961 at
     # 37.5, 30 and 25 mm; magnitudes 1.017, 0.987, 1.006. The phase of Q carries the growth, so
@@ -174,6 +189,6 @@ def test_small_sinusoids_grow_as_the_linearised_prediction():
     # beam at two wheel positions (over a sleeper, mid-span) in place of the modal receptance
     # at seven, the real parts read 2.06, 1.01, 1.11: at the pinned-pinned wavelength the
     # receptance changes sharply along the bay, and the continuous beam has no modal truncation.
-    ratio = q.real / predicted.real
+    ratio, magnitude = np.array(m["real_ratio"]), np.array(m["magnitude_ratio"])
     assert np.all(np.abs(ratio - 1.0) < 0.10), ratio
-    assert np.all(np.abs(np.abs(q) / np.abs(predicted) - 1.0) < 0.05), np.abs(q / predicted)
+    assert np.all(np.abs(magnitude - 1.0) < 0.05), magnitude

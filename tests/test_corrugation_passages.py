@@ -46,10 +46,20 @@ def global_error(scheme: str, steps: int) -> float:
     return float(np.linalg.norm(r - exact) / np.linalg.norm(exact))
 
 
-@pytest.mark.parametrize("scheme, order, steps", [("rk4", 4, 16), ("euler", 1, 256)])
-def test_step_converges_at_the_order_of_its_tableau(scheme, order, steps):
-    coarse, fine = global_error(scheme, steps), global_error(scheme, 2 * steps)
-    observed = np.log2(coarse / fine)
+#: The steps of the order check per scheme (the coarse run; the fine one takes twice as many).
+ORDER_STEPS = {"rk4": 16, "euler": 256}
+
+
+def observed_order(scheme: str, steps: int) -> float:
+    """log2 of the global error's fall from ``steps`` to ``2 steps`` steps."""
+    return float(np.log2(global_error(scheme, steps) / global_error(scheme, 2 * steps)))
+
+
+@pytest.mark.parametrize("scheme, order", [("rk4", 4), ("euler", 1)])
+def test_step_converges_at_the_order_of_its_tableau(scheme, order):
+    steps = ORDER_STEPS[scheme]
+    fine = global_error(scheme, 2 * steps)
+    observed = observed_order(scheme, steps)
     # The error is C h^p (1 + O(|lambda| h)): with |lambda| h at most 0.75 (RK4 at 16 steps),
     # whose next term is h^5 against h^4 with a small coefficient, and 0.05 (Euler at 256), the
     # observed order is p within 0.1 (measured 4.02 and 1.01). RK4's errors (1e-3, 7e-5) stay
@@ -121,11 +131,20 @@ def band_growth_db_per_1e6(scheme: str, iterations: int, tmp_path) -> float:
     raise AssertionError(f"no {BAND_M} m band")
 
 
+def loop_growth(tmp_path) -> dict:
+    """The band's growth (dB per 10^6 passages) over TOTAL passages: RK4 in 2 steps (the
+    reference) and in 1, Euler in 1."""
+    return {
+        "rk4_2": band_growth_db_per_1e6("rk4", 2, tmp_path),
+        "rk4_1": band_growth_db_per_1e6("rk4", 1, tmp_path),
+        "euler_1": band_growth_db_per_1e6("euler", 1, tmp_path),
+    }
+
+
 @pytest.mark.slow  # over ~10 s: CI runs it after the quick suite
 def test_rk4_growth_rate_matches_a_finer_step_where_euler_does_not(tmp_path):
-    reference = band_growth_db_per_1e6("rk4", 2, tmp_path)  # 2 x 5000 passages
-    rk4 = band_growth_db_per_1e6("rk4", 1, tmp_path)  # 1 x 10^4
-    euler = band_growth_db_per_1e6("euler", 1, tmp_path)  # 1 x 10^4
+    growth = loop_growth(tmp_path)
+    reference, rk4, euler = growth["rk4_2"], growth["rk4_1"], growth["euler_1"]
     assert reference > 500.0  # the band grows fast: one step of 10^4 passages is ~9.5 dB
     # RK4 over one step of z = sigma N = 1.1 (950 dB per 10^6 passages) on a growing harmonic:
     # exp(z) against its fourth-order Taylor sum is 0.5 % of the level change; the reference's
