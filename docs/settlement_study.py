@@ -44,6 +44,19 @@ SENSITIVITY = (
 CHEAP = {"scheme": "euler", "restage_laps": 0}
 #: Euler steps of the finer runs
 STEPS = 5
+#: The adaptive run at BASE_M_PER_S (docs/settlement.md, "Adaptive steps"): Euler steps whose
+#: error estimate adds up to at most ADAPTIVE_TOLERANCE_M of any support's gap per output
+#: interval (the STEPS intervals of the finer runs), from a first step of a hundredth of one,
+#: none shorter than half of that
+ADAPTIVE_TOLERANCE_M = 5e-5
+ADAPTIVE = {
+    "scheme": "euler",
+    "iterations": STEPS,
+    "passages_per_iteration": 1e5 / STEPS,
+    "step_tolerance_m": ADAPTIVE_TOLERANCE_M,
+    "first_step_passages": 1e5 / STEPS / 100,
+    "min_step_passages": 1e5 / STEPS / 200,
+}
 FIGURES = ("settlement_void.png", "settlement_sensitivity.png", "settlement_study_along_track.png")
 
 
@@ -74,6 +87,7 @@ def all_runs() -> dict:
         runs[f"void_steps_{speed:g}"] = case_for(
             speed, True, scheme="euler", iterations=STEPS, passages_per_iteration=1e5 / STEPS
         )
+    runs[f"void_adaptive_{BASE_M_PER_S:g}"] = case_for(BASE_M_PER_S, True, **ADAPTIVE)
     return runs
 
 
@@ -83,6 +97,7 @@ GROUPS = (
     ("void_40", "void_euler_40", "void_steps_40"),
     ("void_30", "void_steps_30"),
     ("uniform_40", "uniform_30", "gamma_half_40", "beta_0.75_40", "alpha_0.8_40"),
+    ("void_adaptive_40",),
 )
 
 
@@ -157,6 +172,10 @@ def numbers(folder: Path) -> dict:
         "level_std_mm": (data["level_std_m"] * 1e3).tolist(),
         "laps_per_iteration": summary["laps_per_iteration"],
         "iterations": summary["iterations"],
+        # the measuring and settling laps of the steps (an adaptive run: of every step tried)
+        "laps": summary.get("laps", summary["laps_per_iteration"] * summary["iterations"]),
+        "steps": summary.get("steps", summary["iterations"]),
+        "refused_steps": summary.get("refused_steps", 0),
         "wall_s": timing["wall_s"],
         "cpu_s": timing["cpu_s"],
     }
@@ -203,6 +222,8 @@ def _figures(out: Path, output: dict) -> None:
             ("void", "far_settlement_mm", "^:", "settlement far from it"),
             ("uniform", "far_settlement_mm", "-", "settlement of the uniform track"),
         )
+        if v == BASE_M_PER_S:
+            lines += (("void_adaptive", "void_gap_mm", "d-", "gap, adaptive Euler steps"),)
         for run, key, style, label in lines:
             r = runs[f"{run}_{v:g}"]
             ax.plot(r["passages"], r[key], style, color=f"C{i}", label=f"{label}, {v:g} m/s")
@@ -259,8 +280,11 @@ def render_blocks(output: dict) -> dict:
         for kind, label in (
             ("void", "void, one RK4 step"),
             ("void_steps", f"void, {STEPS} Euler steps"),
+            ("void_adaptive", f"void, adaptive Euler steps ({ADAPTIVE_TOLERANCE_M:g} m)"),
             ("uniform", "uniform"),
         ):
+            if f"{kind}_{v:g}" not in runs:
+                continue
             r = runs[f"{kind}_{v:g}"]
             rows += [_row(f"{label}, {v:g} m/s", r, k) for k in range(len(r["passages"]))]
     sensitivity = [HEADER]
@@ -268,11 +292,11 @@ def render_blocks(output: dict) -> dict:
         r = runs[f"{name}_{BASE_M_PER_S:g}"]
         sensitivity.append(_row(label, r, len(r["passages"]) - 1))
     cost = (
-        "| run | laps per iteration | iterations | wall (s) | CPU (s) | CPU per lap (s) |\n"
+        "| run | steps (refused) | laps | wall (s) | CPU (s) | CPU per lap (s) |\n"
         "|---|---|---|---|---|---|\n"
         + "\n".join(
-            f"| {name} | {r['laps_per_iteration']} | {r['iterations']} | {r['wall_s']:.0f} | "
-            f"{r['cpu_s']:.0f} | {r['cpu_s'] / (r['laps_per_iteration'] * r['iterations']):.0f} |"
+            f"| {name} | {r['steps']} ({r['refused_steps']}) | {r['laps']} | "
+            f"{r['wall_s']:.0f} | {r['cpu_s']:.0f} | {r['cpu_s'] / r['laps']:.1f} |"
             for name, r in runs.items()
         )
     )
@@ -283,7 +307,9 @@ def render_blocks(output: dict) -> dict:
             f"{run['load_average']:g} at the end; the runs in three processes side by side)."
         )
     base = f"{BASE_M_PER_S:g}"
-    one, fine, euler = (runs[f"{k}_{base}"] for k in ("void", "void_steps", "void_euler"))
+    one, fine, euler, adaptive = (
+        runs[f"{k}_{base}"] for k in ("void", "void_steps", "void_euler", "void_adaptive")
+    )
     ratio = [
         runs[f"void_steps_{v:g}"]["neighbour_settlement_mm"][-1]
         / runs[f"uniform_{v:g}"]["far_settlement_mm"][-1]
@@ -293,7 +319,11 @@ def render_blocks(output: dict) -> dict:
         f"At {base} m/s the void's gap after {fine['passages'][-1]:.0f} passages is "
         f"{one['void_gap_mm'][-1]:.2f} mm by one RK4 step, {euler['void_gap_mm'][-1]:.2f} mm by "
         f"one Euler step and {fine['void_gap_mm'][-1]:.2f} mm by {STEPS} Euler steps (from "
-        f"{fine['void_gap_mm'][0]:.2f} mm). By the {STEPS} steps its neighbours settle "
+        f"{fine['void_gap_mm'][0]:.2f} mm); adaptive Euler steps (at most "
+        f"{ADAPTIVE_TOLERANCE_M * 1e6:g} um of estimated error per {fine['passages'][1]:.0f} "
+        f"passages) give {adaptive['void_gap_mm'][-1]:.2f} mm in {adaptive['steps']} steps "
+        f"({adaptive['refused_steps']} refused, {adaptive['laps']} laps). By the {STEPS} steps "
+        "its neighbours settle "
         + " and ".join(f"{r:.2f}" for r in ratio)
         + " times as far as the uniform track at "
         + " and ".join(f"{v:g}" for v in SPEEDS_M_PER_S)
