@@ -4,9 +4,10 @@
     python benchmarks/residual_cost.py --repeats 3
 
 The main job, `railcyc run CASE --out DIR --no-progress` (two laps of the wheelset at 40 m/s
-over 60 bays, the summary, the series and the figure), on `preset = "paper"` and on the same
-with `rail.residual_flexibility = true`, each in a fresh process under `/usr/bin/time -v`,
-the two cases alternating so that both see the same load. Reported per case: the least and the
+over 60 bays, the summary, the series and the figure), on `preset = "paper"`, on the default
+(`standard`: an empty case) and on the paper preset with `rail.residual_flexibility = true`,
+each in a fresh process under `/usr/bin/time -v`, the cases alternating so that all see the
+same load. Reported per case: the least and the
 largest CPU time (user + system) and wall time over the repetitions, and the peak resident
 memory. Then one evaluation of the right-hand side of each case at its static start
 (`Simulation.rhs_seconds`, the least of 5 means of 200 evaluations, each case in a fresh
@@ -27,6 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 CASES = {
     "paper": 'preset = "paper"\n',
+    "standard (the default)": "",
     "paper + R": 'preset = "paper"\n\n[rail]\nresidual_flexibility = true\n',
 }
 
@@ -92,7 +94,7 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeats):
             for name, text in CASES.items():
-                folder = Path(tmp) / f"{i}-{name.replace(' ', '').replace('+', 'R')}"
+                folder = Path(tmp) / f"{i}-{''.join(c for c in name if c.isalnum())}"
                 folder.mkdir()
                 results[name].append(_run(text, folder))
                 print(name, results[name][-1], flush=True)
@@ -107,12 +109,14 @@ def main(argv=None) -> int:
         span = f"{cpu[0]:.1f} - {cpu[-1]:.1f} | {wall[0]:.1f} - {wall[-1]:.1f}"
         print(f"| {name} | {span} | {rss:.0f} |")
     base = min(r["cpu_s"] for r in results["paper"])
-    with_r = min(r["cpu_s"] for r in results["paper + R"])
-    rss_ratio = max(r["rss_mb"] for r in results["paper + R"]) / max(
-        r["rss_mb"] for r in results["paper"]
-    )
+    base_rss = max(r["rss_mb"] for r in results["paper"])
     print()
-    print(f"least CPU, paper + R over paper: {with_r / base:.2f}; peak RSS: {rss_ratio:.2f}")
+    for name, runs in results.items():
+        if name == "paper":
+            continue
+        cpu = min(r["cpu_s"] for r in runs) / base
+        rss = max(r["rss_mb"] for r in runs) / base_rss
+        print(f"least CPU, {name} over paper: {cpu:.2f}; peak RSS: {rss:.2f}")
     rhs: dict = {name: [] for name in CASES}
     for _ in range(args.repeats):
         for name, text in CASES.items():
@@ -120,7 +124,9 @@ def main(argv=None) -> int:
     print()
     for name, times in rhs.items():
         print(f"one right-hand side, {name}: {1e6 * min(times):.1f} us")
-    print(f"paper + R over paper: {min(rhs['paper + R']) / min(rhs['paper']):.2f}")
+    for name, times in rhs.items():
+        if name != "paper":
+            print(f"{name} over paper: {min(times) / min(rhs['paper']):.2f}")
     return 0
 
 

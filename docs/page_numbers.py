@@ -194,6 +194,17 @@ SOURCES = (
         pages=("docs/trains.md",),
     ),
     Source(
+        name="residual_kernel",
+        script="docs/residual_kernel.py",
+        kind="fast",
+        inputs=("tests/data/standard_references.json",),
+        rel_tol=5e-4,
+        abs_tol=1e-9,
+        why="the page prints 4 or 5 significant digits: another machine's round-off moves them "
+        "by 1e-9 or so, a change of the model by more than half a unit of the last digit",
+        pages=("docs/residual-flexibility.md",),
+    ),
+    Source(
         name="corrugation",
         script="docs/corrugation_numbers.py",
         kind="slow",

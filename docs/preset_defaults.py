@@ -38,9 +38,12 @@ def measure() -> dict:
 
 
 def render_blocks(output: dict) -> dict:
+    def every(n: int) -> str:
+        return "every step" if n == 1 else f"every {n} steps"
+
     rows = [
         f"| `{name}` | {p['time_step_s']:.3g} s | {p['record_interval_s']:.3g} s "
-        f"(every {p['record_every']} steps) | {p['chunk_s']:.3g} s |"
+        f"({every(p['record_every'])}) | {p['chunk_s']:.3g} s |"
         for name, p in output["presets"].items()
     ]
     table = (

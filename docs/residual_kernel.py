@@ -15,19 +15,40 @@ measurements of docs/residual-flexibility.md, "In the kernel".
    20 bays at 40 m/s, from 0.03 s to 0.1 s, against the standard preset with and without R.
 5. The cost per simulated second: the paper's modes + R against the paper's modes alone and the
    standard preset, alternating runs of the same case.
+6. ``references``: the references of the standard preset's accuracy bars, computed once and
+   stored in tests/data/standard_references.json (about a minute): every bar case of
+   ``railcyc.studies.convergence.BAR_CASES`` with every mode below 40 kHz (no R) and with four
+   times the standard preset's harmonics plus R. ``bars`` runs the standard preset on the same
+   cases and prints it against both (seconds); tests/test_standard_bars.py holds it to the
+   bars.
+
+    nice python docs/residual_kernel.py references   # rewrites the stored references
+    nice python docs/residual_kernel.py bars
 """
 
 from __future__ import annotations
 
+import datetime
+import json
+import platform
 import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
 from railcyc.case import resolve_case
 from railcyc.run.simulate import Simulation
-from railcyc.studies.convergence import hanging_sleeper_extremes, highest_harmonics
+from railcyc.studies.convergence import (
+    BAR_CASES,
+    REFERENCE_MODELS,
+    hanging_sleeper_extremes,
+    highest_harmonics,
+    standard_bars,
+)
+
+REFERENCES = Path(__file__).resolve().parents[1] / "tests" / "data" / "standard_references.json"
 
 BAY_M = 0.6
 
@@ -211,7 +232,97 @@ def cost_table(repeats: int = 3, duration_s: float = 0.05) -> None:
     print()
 
 
-if __name__ == "__main__":
+def write_references() -> None:
+    """Every bar case with both reference models, stored with what made them."""
+    out: dict = {
+        "command": "nice python docs/residual_kernel.py references",
+        "made": datetime.date.today().isoformat(),
+        "machine": f"{platform.machine()}, {platform.system()}",
+        "models": REFERENCE_MODELS,
+        # the 4x reference is four times these: a standard preset of other modes needs new ones
+        "standard_harmonics": {name: highest_harmonics(case) for name, case in BAR_CASES.items()},
+    }
+    for name in REFERENCE_MODELS:
+        t0 = time.perf_counter()
+        out[name] = standard_bars(name)
+        print(f"{name}: {time.perf_counter() - t0:.0f} s wall", flush=True)
+    REFERENCES.parent.mkdir(exist_ok=True)
+    REFERENCES.write_text(json.dumps(out, indent=1) + "\n")
+    print(f"wrote {REFERENCES}")
+
+
+def _pair(value, refs) -> str:
+    return ", ".join(f"{value - r:+.5f}" for r in refs)
+
+
+def measure() -> dict:
+    """The standard preset on every bar case, beside the stored references (a page_numbers
+    source: docs/residual-flexibility.md, "The accuracy bars")."""
+    stored = json.loads(REFERENCES.read_text())
+    return {
+        "standard": standard_bars(),
+        "references": {name: stored[name] for name in REFERENCE_MODELS},
+        "references_made": stored["made"],
+    }
+
+
+def render_blocks(output: dict) -> dict:
+    std, refs = output["standard"], list(output["references"].values())
+    rows = [
+        "| bar | standard | modes below 40 kHz | 4x modes + R | standard minus each |",
+        "|---|---|---|---|---|",
+    ]
+    labels = {"impact_1_rail": "impact, 1 rail", "impact_2_rails": "impact, 2 rails"}
+    for name, label in labels.items():
+        for i, what in enumerate(("max", "min")):
+            v, r = std[name][i], [ref[name][i] for ref in refs]
+            rows.append(
+                f"| {label}: {what} / static | {v:.5f} | {r[0]:.5f} | {r[1]:.5f} | {_pair(v, r)} |"
+            )
+    yawed = "impact_2_rails_yawed"
+    for channel, label in (("normal_force_n", "normal"), ("lateral_force_n", "lateral")):
+        for i, what in enumerate(("max", "min")):
+            v, r = std[yawed][channel][i], [ref[yawed][channel][i] for ref in refs]
+            rows.append(
+                f"| impact, 2 rails, 2 mrad: {label} {what} / static | {v:.5f} | {r[0]:.5f} | "
+                f"{r[1]:.5f} | {_pair(v, r)} |"
+            )
+    harm = [std["sleeper_passing"]["harmonics_n"]] + [
+        ref["sleeper_passing"]["harmonics_n"] for ref in refs
+    ]
+    for k in range(8):
+        v, r = harm[0][k], [h[k] for h in harm[1:]]
+        rel = ", ".join(f"{100 * (v / x - 1):+.1f} %" for x in r)
+        rows.append(
+            f"| sleeper passing: k = {k + 1} [N] | {v:.1f} | {r[0]:.1f} | {r[1]:.1f} | {rel} |"
+        )
+    span = [std["sleeper_passing"]["range_n"]] + [ref["sleeper_passing"]["range_n"] for ref in refs]
+    rel = ", ".join(f"{100 * (span[0] / x - 1):+.1f} %" for x in span[1:])
+    rows.append(
+        f"| sleeper passing: range [N] | {span[0]:.0f} | {span[1]:.0f} | {span[2]:.0f} | {rel} |"
+    )
+    for name, channel, label in (
+        ("yawed", "lateral_force_n", "yawed 2 mrad: mean lateral force [N]"),
+        ("driven", "longitudinal_force_n", "driven 2e-3: mean longitudinal force [N]"),
+    ):
+        v, r = std[name][channel], [ref[name][channel] for ref in refs]
+        rel = ", ".join(f"{100 * (v / x - 1):+.2f} %" for x in r)
+        rows.append(f"| {label} | {v:.0f} | {r[0]:.0f} | {r[1]:.0f} | {rel} |")
+    return {"bars": "\n".join(rows)}
+
+
+def bars_table() -> None:
+    """The standard preset on every bar case against the stored references."""
+    print(render_blocks(measure())["bars"])
+    print()
+
+
+if __name__ == "__main__" and "--json" in sys.argv:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from page_numbers import script_main  # docs/, this script's folder
+
+    script_main(__doc__, measure, render_blocks)
+elif __name__ == "__main__":
     which = sys.argv[1:] or ["static", "impact", "harmonics", "tangential", "cost"]
     t0 = time.perf_counter()
     if "static" in which:
@@ -224,4 +335,8 @@ if __name__ == "__main__":
         tangential_table()
     if "cost" in which:
         cost_table()
+    if "references" in which:
+        write_references()
+    if "bars" in which:
+        bars_table()
     print(f"wall {time.perf_counter() - t0:.0f} s")

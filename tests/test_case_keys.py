@@ -1,5 +1,6 @@
 """Every key of docs/case-format.md: a wrong value gives an error that names it, before any work."""
 
+import copy
 import math
 import warnings
 
@@ -153,12 +154,13 @@ def test_the_standard_preset_is_the_paper_with_a_cut_off_that_mode_counts_replac
     assert paper["contact"].get("creep_max_frequency_hz") is None
     assert paper["run"]["time_step_s"] == PAPER_PRESET["run"]["time_step_s"]
     # everything else is the paper's
+    rest, paper_rest = copy.deepcopy(standard), copy.deepcopy(paper)
     for table, changes in STANDARD_CHANGES.items():
         for key, value in changes.items():
-            assert standard[table].pop(key) == value
-            paper[table].pop(key, None)
-    assert {k: v for k, v in standard.items() if k != "preset"} == {
-        k: v for k, v in paper.items() if k != "preset"
+            assert rest[table].pop(key) == value
+            paper_rest[table].pop(key, None)
+    assert {k: v for k, v in rest.items() if k != "preset"} == {
+        k: v for k, v in paper_rest.items() if k != "preset"
     }
     # a mode count given without a cut-off replaces it; a given cut-off wins
     counted = resolve_case({"preset": "standard", "rail": {"modes_vertical": 200}})

@@ -36,8 +36,17 @@ ROUGH = {"rail": [{"kind": "harmonic", "wavelength_m": 0.04, "amplitude_m": 1e-7
 def small_case(**tables) -> dict:
     user = {
         "track": {"bays": BAYS},
-        "rail": {"modes_vertical": 24, "modes_lateral": 8, "modes_torsion": 8},
+        # without R: R reaches 3 bays either side of a load, more than half this short ring
+        "rail": {
+            "modes_vertical": 24,
+            "modes_lateral": 8,
+            "modes_torsion": 8,
+            "residual_flexibility": False,
+        },
         "corrugation": {"iterations": 2, "passages_per_iteration": 1e4},
+        # the step of the standard preset before R: 24 modes on this ring reach 6.4 kHz, whose
+        # stability bound is below the standard preset's step
+        "run": {"time_step_s": 1.8e-5, "time_step_auto": True},
     }
     for table, values in tables.items():
         user.setdefault(table, {}).update(values)

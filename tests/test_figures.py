@@ -116,7 +116,7 @@ def long_run(tmp_path_factory):
         {
             "track": {"rails": 1, "bays": 10},
             "rail": {"max_frequency_hz": 2500.0},
-            "run": {"record_every": 5},
+            "run": {"record_every": 5, "time_step_s": 2e-5},  # records of 0.1 ms
             "output": {"pad_force": [2, 5], "ballast_force": [4], "vehicle": ["wheel_0_bounce"]},
             "ballast": {"gap": [{"sleeper": 4, "gap_m": 1.0e-4}]},
         }

@@ -15,9 +15,11 @@ from railcyc.run.simulate import Simulation
 
 # A small two-rail ring with a moment probe on a flexible sleeper, a ballast probe and a pad
 # probe, so that every kind of spec field is present.
+# Without R: the standard preset's R needs more than 6 bays and refuses the moment probe (its
+# own spec fields are checked by tests/test_residual_kernel.py).
 CASE = {
     "track": {"rails": 2, "bays": 6},
-    "rail": {"max_frequency_hz": 1500.0},
+    "rail": {"max_frequency_hz": 1500.0, "residual_flexibility": False},
     "sleeper": {"model": "flexible"},
     "output": {"sleeper_moment": [[1, 0.0]], "ballast_force": [2], "pad_force": [3]},
 }

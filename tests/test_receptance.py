@@ -406,7 +406,8 @@ def test_cyclic_solution_equals_the_direct_assembly(user):
     # "direct": the kernel's equations assembled literally (rails, pads between T(-h_foot)
     # Phi(x_seat) and the seat shapes, sleepers, supports) and solved whole; "cyclic" (the
     # default): the same equations split by the ring's bay-to-bay symmetry.  Equal to round-off.
-    case = resolve_case(user)
+    # Without R, which the cyclic split does not take (refused: test_residual_flexibility.py).
+    case = resolve_case({**user, "rail": {**user.get("rail", {}), "residual_flexibility": False}})
     length = case["track"]["bays"] * case["track"]["bay_length_m"]
     f = [1.0, 75.0, 480.0, 1070.0, 2500.0]
     exc, resp = [0.3, 0.0, 0.41 * length], [0.3, 0.9, 0.0, 0.17, 0.6 * length]
@@ -466,22 +467,24 @@ def test_receptance_command(tmp_path, capsys):
 
 
 # ---------------------------------------------------------------------------------------------
-# The standard preset (every mode below its cut-off) against Heckl
+# The standard preset (its modes below the cut-offs, with R) against Heckl
 # ---------------------------------------------------------------------------------------------
 def test_the_standard_receptance_agrees_with_heckl(heckl):
     standard = point_and_transfer_over_and_between_sleepers(
         resolve_case({"preset": "standard", "track": {"rails": 1}}), F_ALL
     )
     for key in ("over_sleeper", "mid_span"):
-        # the bars: median within 0.02 decades over 50 Hz - 1.6 kHz (measured 0.0015 over a
-        # sleeper, 0.0017 at mid-span) ...
+        # the bars: median within 0.02 decades over 50 Hz - 1.6 kHz (measured 0.0017 over a
+        # sleeper, 0.0014 at mid-span; the modes-only preset before R: 0.0015, 0.0017) ...
         median, _, _ = log_errors(standard, heckl, key, lo=50.0, hi=1600.0)
         assert median < 0.02, (key, median)
         # ... and every third-octave band's mean magnitude within 0.05 decades (the sharp
         # over-sleeper dip near 1.11 kHz is judged by its band: viscous modal damping and the
         # hysteretic loss factor of the reference differ there by construction).  Measured worst
-        # bands 0.022 (1 kHz, over a sleeper) and 0.011 (1.6 kHz, mid-span); the paper's 101
-        # modes miss them by 0.23 and 0.10 decades, so the test tells the two apart
+        # bands 0.016 (891 Hz, over a sleeper) and 0.011 (708 Hz, mid-span); the paper's 101
+        # modes alone miss by 0.23 and 0.10 decades, so the test tells the two apart. This bar
+        # sets the preset's vertical cut-off: at 1.7 kHz the worst band is 0.045, at 1.15 kHz
+        # 0.87 (docs/residual-flexibility.md, "The accuracy bars")
         for lo, hi in nominal_third_octave_bands():
             sel = (F_ALL >= lo) & (F_ALL < hi)
             ratio = np.abs(standard[key][sel]).mean() / np.abs(heckl[key][sel]).mean()

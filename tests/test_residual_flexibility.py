@@ -382,13 +382,14 @@ def test_both_families_sum_to_the_closed_form_at_the_foot_and_head():
 # ---------------------------------------------------------------------------------------------
 # The case key
 # ---------------------------------------------------------------------------------------------
-def test_the_key_is_false_in_both_presets_and_true_gives_the_kernel_r():
+def test_the_key_is_false_in_the_paper_preset_true_in_the_standard_and_gives_the_kernel_r():
     from railcyc.errors import CaseError
     from railcyc.studies.receptance import track_receptance
 
-    for preset in ("paper", "standard"):
-        case = resolve_case({"preset": preset})
-        assert case["rail"]["residual_flexibility"] is False
+    # the paper's model has no R; the standard preset is the paper's track with R
+    # (docs/residual-flexibility.md, "The accuracy bars")
+    assert resolve_case({"preset": "paper"})["rail"]["residual_flexibility"] is False
+    assert resolve_case({"preset": "standard"})["rail"]["residual_flexibility"] is True
     small = {"preset": "paper", "track": {"bays": 10}}
     assert build_model(resolve_case(small)).kernel_spec().get("residual") is None
     case = resolve_case({**small, "rail": {"residual_flexibility": True}})
@@ -530,3 +531,68 @@ def test_the_kernel_tables_are_r_over_both_signs_of_the_distance():
     # every block pairs seats of one rail at most PAD_BAND_BAYS apart, both ways
     pairs = {tuple(p) for p in spec["pad_pairs"]}
     assert (0, 2) in pairs and (2, 0) in pairs and (0, 3) not in pairs and (0, 18) in pairs
+
+
+# ---------------------------------------------------------------------------------------------
+# The standard preset's static bar (docs/residual-flexibility.md, "The accuracy bars")
+# ---------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def standard_static():
+    # the standard preset (its cut-offs: 99 modes per rail on this 20-bay ring) with R's table
+    # (band and taper of the kernel), the loads and positions above
+    from railcyc.model.residual import BAND_BAYS, TAPER_BAYS
+
+    case = resolve_case(
+        {"preset": "standard", **{k: v for k, v in STATIC_CASE.items() if k != "preset"}}
+    )
+    model = build_model(case)
+    tabled = _Tabled(residual_table(model.rail, model.basis, BAND_BAYS * BAY_M, TAPER_BAYS * BAY_M))
+    out = {}
+    for where, force in {(w, f) for w, f, _ in LOADS}:
+        fe = fe_head_response(case, POSITIONS[where], force)
+        with_r = static_head_response_with_r(
+            case, POSITIONS[where], force, tabled.foot_foot, tabled
+        )
+        modes = static_head_response_with_r(case, POSITIONS[where], force, None, None)
+        out[(where, force)] = (fe, with_r, modes)
+    return case, out
+
+
+@pytest.mark.parametrize("where, force, quantity", LOADS)
+def test_the_standard_static_head_response_is_within_half_a_percent_of_the_fe_track(
+    standard_static, where, force, quantity
+):
+    # The issue's 3D static bar: head displacement and roll under 10 kN lateral and 100 kN
+    # vertical at the head, over a sleeper and at mid-span, within 0.5 % of the FE track, for
+    # the model's static flexibility: the modes + R (tabulated, banded as in the kernel) at
+    # every seat and at the load. Measured: within 0.17 % (the roll under the lateral load over
+    # a sleeper the largest); the modes alone miss by 0.7-17 % (the roll under the lateral load
+    # at mid-span the largest), so the bar can tell.
+    _, out = standard_static
+    fe, with_r, modes = out[(where, force)]
+    error = with_r[quantity] / fe[quantity] - 1.0
+    assert abs(error) < 5e-3, (where, force, quantity, error)
+    assert abs(modes[quantity] / fe[quantity] - 1.0) > 2.0 * abs(error)
+
+
+def test_what_a_run_takes_of_the_static_bar(standard_static):
+    # A run applies R to the normal contact force only (docs/residual-flexibility.md, "What the
+    # kernel approximates"). The vertical head displacement in the kernel's form (equivalent
+    # pads, the head force through R) meets the bar (measured -0.009 % over a sleeper and at
+    # mid-span); a lateral head force, which in a run is a creep force, reaches the rail through
+    # the modes alone while the pads see R: its head displacement misses the FE track by
+    # 3.6-7.1 % and the roll by 7.0-15.3 % (measured), outside the bar, as the page says.
+    from railcyc.model.residual import PAD_BAND_BAYS
+    from railcyc.studies.convergence import modal_head_responses
+
+    case, out = standard_static
+    for where in POSITIONS:
+        fe = out[(where, "vertical")][0]["vertical_m"]
+        kernel = static_vertical_head_with_equivalent_pads(
+            case, POSITIONS[where], PAD_BAND_BAYS * BAY_M
+        )
+        assert abs(kernel / fe - 1.0) < 1e-3, (where, kernel / fe - 1.0)
+    (lateral,) = modal_head_responses(case, [(POSITIONS["mid-span"], "lateral")])
+    fe = out[("mid-span", "lateral")][0]
+    assert lateral["roll_rad"] / fe["roll_rad"] - 1.0 < -0.05
+    assert lateral["lateral_m"] / fe["lateral_m"] - 1.0 < -0.02

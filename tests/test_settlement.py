@@ -158,9 +158,16 @@ def test_flexible_sleeper_springs_settle_in_their_symmetric_pattern(tmp_path):
     case = resolve_case(
         {
             "track": {"bays": 6},
-            "rail": {"modes_vertical": 24, "modes_lateral": 8, "modes_torsion": 8},
+            # without R, whose reach (3 bays either side of a load) is half this short ring
+            "rail": {
+                "modes_vertical": 24,
+                "modes_lateral": 8,
+                "modes_torsion": 8,
+                "residual_flexibility": False,
+            },
             "sleeper": {"model": "flexible", "bed": "springs", "modes": 6},
             "contact": {"tangential": "none"},
+            "run": {"time_step_s": 1.8e-5, "time_step_auto": True},  # 24 modes reach 6.4 kHz
             # the loads do not change: one Euler step is the law's exact flow, no settling laps
             "settlement": {
                 "iterations": 1,

@@ -1,84 +1,16 @@
-"""The ``standard`` preset is converged in its rail modes (docs/validation.md,
-"Convergence of the standard preset"): static head response against an independent finite-element
-track, the hanging-sleeper impact against twice and four times the modes, and the warning
-when a case's modes cannot resolve its excitation."""
+"""The ``standard`` preset's modes and what they resolve: the warning when a case's modes cannot
+resolve its excitation, and the creep band. Its accuracy bars against independent references
+are tests/test_standard_bars.py (runs) and tests/test_residual_flexibility.py (the static head
+response against the finite-element track)."""
 
 import warnings
 from pathlib import Path
 
 import pytest
 
-from railcyc.case import STANDARD_CHANGES, resolve_case
+from railcyc.case import resolve_case
 from railcyc.model import ModalResolutionWarning, build_model
-from railcyc.studies.convergence import (
-    hanging_sleeper_extremes,
-    hanging_sleeper_window,
-    highest_harmonics,
-    modal_head_responses,
-)
-from railcyc.studies.references import fe_head_response
-
-CUTOFF_HZ = STANDARD_CHANGES["rail"]["max_frequency_hz"]
-BAY_M = 0.6
-
-
-# 20 bays (12 m ring) instead of 60: the static response decays within a few bays, and with the
-# modes chosen by a frequency cut-off the truncation is the same wavenumber content on any ring
-# (the paper preset's 101 modes on 60 bays reach 1.1-2.3 kHz; on 20 bays a cut-off keeps them).
-STATIC_CASE = {"track": {"bays": 20}, "run": {"gravity_m_per_s2": 0.0}}
-POSITIONS = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
-
-
-@pytest.fixture(scope="module")
-def static_pairs():
-    out = {}
-    for preset in ("standard", "paper"):
-        case = resolve_case({"preset": preset, **STATIC_CASE})
-        if preset == "paper":  # the paper's content on this ring: its 60-bay cut-offs
-            case["rail"]["max_frequency_hz"] = None
-            case["rail"].update(modes_vertical=34, modes_lateral=34, modes_torsion=34)
-        keys = [(where, force) for where in POSITIONS for force in ("lateral", "vertical")]
-        modal = modal_head_responses(case, [(POSITIONS[w], f) for w, f in keys])
-        for (where, force), m in zip(keys, modal):
-            out[(preset, where, force)] = (m, fe_head_response(case, POSITIONS[where], force))
-    return out
-
-
-@pytest.mark.parametrize("where", list(POSITIONS))
-@pytest.mark.parametrize(
-    "force, quantity",
-    [
-        ("lateral", "lateral_m"),
-        ("lateral", "roll_rad"),
-        ("vertical", "vertical_m"),
-        ("vertical", "roll_rad"),
-    ],
-)
-def test_standard_static_head_response_within_half_a_percent_of_the_fe_track(
-    static_pairs, where, force, quantity
-):
-    modal, fe = static_pairs[("standard", where, force)]
-    # the truncated modes make the track too stiff, by an error of order 1/N in torsion and in
-    # shear (the modal tails sum 1/k^2); 0.5 % is the bar for the default (measured 0.07-0.42 %,
-    # the roll under the lateral force at mid-span the largest; docs/validation.md)
-    error = modal[quantity] / fe[quantity] - 1.0
-    assert abs(error) < 5e-3, (where, force, quantity, error)
-    # ... and the test can tell: the paper's modal content misses by more (0.7-9.4 %)
-    paper, fe_paper = static_pairs[("paper", where, force)]
-    assert abs(paper[quantity] / fe_paper[quantity] - 1.0) > 2.0 * abs(error)
-
-
-def test_the_lateral_cut_off_is_what_the_lateral_displacement_needs_with_margin(static_pairs):
-    # the preset keeps the lateral bending modes below 4 kHz only: the static bar holds with
-    # them (the test above), and the lateral modes are what it rests on: at half the cut-off the
-    # head's lateral displacement at mid-span misses the 0.5 % bar (measured: -0.31 % at 4 kHz,
-    # -0.70 % at 2 kHz; docs/validation.md, the lateral cut-off's table)
-    lateral_hz = STANDARD_CHANGES["rail"]["max_frequency_lateral_hz"]
-    assert lateral_hz < CUTOFF_HZ  # its own cut-off, below the common one
-    _, fe = static_pairs[("standard", "mid-span", "lateral")]
-    half = resolve_case({**STATIC_CASE, "rail": {"max_frequency_lateral_hz": 0.5 * lateral_hz}})
-    (modal,) = modal_head_responses(half, [(POSITIONS["mid-span"], "lateral")])
-    assert abs(modal["lateral_m"] / fe["lateral_m"] - 1.0) > 5e-3
+from railcyc.studies.convergence import hanging_sleeper_window
 
 
 def test_a_flat_shorter_than_the_modes_resolve_is_warned_naming_the_key():
@@ -117,38 +49,6 @@ def test_a_roughness_wavelength_above_the_highest_mode_is_warned_naming_the_key(
         build_model(resolve_case(user))
 
 
-def test_standard_hanging_sleeper_extremes_change_below_0p3_percent_with_2x_and_4x_modes():
-    # the half-track (vertical), 20 bays: with a frequency cut-off the ring length is converged
-    # to 1e-4 of the static load (docs/validation.md, "Convergence of the paper's modes"), so
-    # the shorter ring checks the same modal content for a third of the modes
-    track = {"preset": "standard", "track": {"rails": 1, "bays": 20}}
-    n = highest_harmonics(track)["vertical"]
-    base = hanging_sleeper_extremes(track)
-    for factor in (2, 4):
-        # "N modes" = the rigid mode + pairs 1..N/2: factor times the harmonics
-        more = hanging_sleeper_extremes({**track, "rail": {"modes_vertical": 2 * factor * n}})
-        # the bar: 0.3 % of the static load, max and min (measured: 0.07-0.13 %)
-        assert abs(more[0] - base[0]) < 3e-3 and abs(more[1] - base[1]) < 3e-3, (factor, more)
-    # the test can tell: the paper's content on this ring (modes_vertical = 34: 35 modes)
-    # moves by more than 0.3 %
-    paper = {"preset": "paper", **track}
-    coarse = hanging_sleeper_extremes({**paper, "rail": {"modes_vertical": 34}})
-    finer = hanging_sleeper_extremes({**paper, "rail": {"modes_vertical": 68}})
-    assert max(abs(coarse[0] - finer[0]), abs(coarse[1] - finer[1])) > 3e-3
-
-
-def test_standard_two_rail_hanging_sleeper_extremes_change_below_0p3_percent_with_2x_modes():
-    # two rails, wheelset, FASTSIM, 20 bays (as above); twice the harmonics in every direction
-    # (1807 modes per rail; four times, 3611 per rail and a shorter step, is left to
-    # docs/standard_convergence.py: minutes, not CI).  Measured change 0.13 % (max), 0.11 % (min)
-    # at twice, 0.11 % and 0.07 % at four times
-    track = {"preset": "standard", "track": {"rails": 2, "bays": 20}}
-    n = highest_harmonics(track)
-    base = hanging_sleeper_extremes(track)
-    more = hanging_sleeper_extremes({**track, "rail": {f"modes_{d}": 4 * h for d, h in n.items()}})
-    assert abs(more[0] - base[0]) < 3e-3 and abs(more[1] - base[1]) < 3e-3, (base, more)
-
-
 def test_railcyc_run_warns_in_one_line_naming_the_key(tmp_path):
     import os
     import subprocess
@@ -175,9 +75,19 @@ def test_railcyc_run_warns_in_one_line_naming_the_key(tmp_path):
 
 def test_the_creep_band_keeps_the_impact_and_the_creep_forces_and_lifts_the_step_bound():
     # the standard preset's creep forces act on the rail modes up to 2.5 kHz only (docs/model.md
-    # section 7); against every mode carrying them, on a short two-rail ring (the preset's
-    # modes), at a 2 mrad angle of attack (so that the lateral creep force is 20 % of the load)
-    track = {"track": {"rails": 2, "bays": 10}, "vehicle": {"yaw_angle_rad": 2e-3}}
+    # section 7); against every mode carrying them, on a short two-rail ring, at a 2 mrad angle
+    # of attack (so that the lateral creep force is 20 % of the load). The preset's own modes
+    # stop below 2.5 kHz, so the band acts once a case raises them: here to the modes of the
+    # standard preset before R (20 kHz, 4 kHz laterally), modes alone
+    track = {
+        "track": {"rails": 2, "bays": 10},
+        "vehicle": {"yaw_angle_rad": 2e-3},
+        "rail": {
+            "max_frequency_hz": 20000.0,
+            "max_frequency_lateral_hz": 4000.0,
+            "residual_flexibility": False,
+        },
+    }
     band, band_step = hanging_sleeper_window(track)
     # 1 MHz: above every mode
     every, every_step = hanging_sleeper_window(

@@ -13,8 +13,16 @@ from railcyc.model import build_model
 from railcyc.run.simulate import _kernel, check_rails_held, static_equilibrium
 
 # Smaller rails than the paper's (the oracle costs n_dof right-hand sides per Newton step); the
-# track, sleepers, pads, ballast, vehicle and contact are the presets'.
-SMALL_RAIL = {"modes_vertical": 40, "modes_lateral": 40, "modes_torsion": 40}
+# track, sleepers, pads, ballast, vehicle and contact are the presets'. Without R: the kernel's
+# static tangent is that of the modes alone (docs/residual-flexibility.md, "What is open"), so
+# with R it is not the right-hand side's derivative; tests/test_residual_kernel.py checks the
+# static start with R against its own references.
+SMALL_RAIL = {
+    "modes_vertical": 40,
+    "modes_lateral": 40,
+    "modes_torsion": 40,
+    "residual_flexibility": False,
+}
 
 CASES = {
     "wheelset": {},

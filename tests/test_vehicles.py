@@ -6,7 +6,13 @@ import pytest
 from railcyc.case import resolve_case
 from railcyc.run.simulate import Simulation
 
-SHORT = {"track": {"bays": 20}, "rail": {"max_frequency_hz": 2254.3}}
+# The paper's step: with every direction to 2.25 kHz the creep forces' damping of the torsion
+# modes bounds the step below the standard preset's (docs/model.md section 7).
+SHORT = {
+    "track": {"bays": 20},
+    "rail": {"max_frequency_hz": 2254.3},
+    "run": {"time_step_s": 2e-5},
+}
 
 
 def short_case(**tables):
@@ -24,8 +30,12 @@ def test_static_wheel_loads_add_up_to_the_axle_load(model, wheels):
     loads = sim.static_contact.normal_force_n
     assert loads.size == wheels
     axles = 2 if model == "bogie" else 1
-    # docs/model.md section 6: weights plus the make-up load give exactly the axle load per axle
-    assert loads.sum() == pytest.approx(2.0e5 * axles, rel=1e-9)
+    # docs/model.md section 6: weights plus the make-up load give exactly the axle load per axle,
+    # to the static start's convergence: with R (the standard preset) its Newton tangent misses
+    # R, it converges linearly and stops at a residual of up to 2e-7 of the load (measured
+    # 1.8e-7 with the bogie; docs/residual-flexibility.md, "What is open"), so 1e-6; a wrong
+    # weight or make-up load would be off by percent
+    assert loads.sum() == pytest.approx(2.0e5 * axles, rel=1e-6)
 
 
 def test_traction_gives_a_forward_force_on_the_wheel():

@@ -1,15 +1,17 @@
 """The two presets, ``paper`` and ``standard``, as the schema declares them: the paper value of
 every key is its field's default, the standard value (where it differs) its ``standard``.
 
-``standard``, the default: the paper's track with a converged modal content, every rail mode
-below 20 kHz vertically and in torsion and below 4 kHz laterally, where the convergence bars
-still hold (docs/validation.md, "Convergence of the standard preset"); the creep forces on the
-modes up to 2.5 kHz, beyond which the steady creep law does not hold and its damping would bound
-the step (docs/model.md section 7); and the step the highest mode allows (20 kHz:
-h omega = 2.26, 0.8 of RK4's bound 2.83); and the start on the quasi-static trajectory,
-velocities included, so that a run does not begin with a start transient (docs/model.md
-section 9).  A mode count given without a ``max_frequency_hz`` replaces the cut-offs; a given
-``max_frequency_hz`` replaces the lateral one too (``resolve_case``).
+``standard``, the default: the paper's track with the smallest modal content plus the residual
+flexibility R of the truncated modes that meets every accuracy bar (docs/residual-flexibility.md,
+"The accuracy bars"): every rail mode below 2.3 kHz vertically (the receptance bar decides it),
+700 Hz laterally and 550 Hz in torsion, with R; the creep forces on the modes up to 2.5 kHz
+(they act once a case raises the cut-offs: beyond that band the steady creep law does not hold
+and its damping would bound the step, docs/model.md section 7); the step those modes allow at
+40 m/s, 9e-5 s (0.77 of RK4's bound, which the creep forces' damping of a torsion mode sets),
+every step recorded; and the start on the quasi-static trajectory, velocities included, so that
+a run does not begin with a start transient (docs/model.md section 9).  A mode count given
+without a ``max_frequency_hz`` replaces the cut-offs; a given ``max_frequency_hz`` replaces the
+lateral and torsion ones too (``resolve_case``).
 """
 
 from __future__ import annotations

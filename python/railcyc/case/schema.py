@@ -120,13 +120,14 @@ class RunTable(_Table):
     )
     time_step_s: float = key(
         2e-05,
-        standard=1.8e-05,
+        standard=9e-05,
         unit="s",
         gt=0.0,
         note="within 0.8 of the RK4 stability bound",
         meaning=(
             "the fixed RK4 step ([model.md](model.md) section 9); `standard`'s is the one"
-            " its 20 kHz rail modes allow"
+            " its modes allow at 40 m/s (the creep forces' damping of a torsion mode bounds it;"
+            " it gives way at lower speeds)"
         ),
     )
     time_step_auto: bool = key(
@@ -140,6 +141,7 @@ class RunTable(_Table):
     )
     record_every: int = key(
         5,
+        standard=1,
         ge=1,
         meaning=(
             'keep every k-th step in the outputs (the interval on each preset: "Outputs of a run")'
@@ -319,7 +321,7 @@ class RailTable(_Table):
     modes_torsion: int = key(100, ge=0, meaning="torsion modes, same rule")
     max_frequency_hz: Optional[float] = key(
         None,
-        standard=20000.0,
+        standard=2300.0,
         unit="Hz",
         gt=0.0,
         meaning=(
@@ -338,13 +340,14 @@ class RailTable(_Table):
     )
     max_frequency_lateral_hz: Optional[float] = key(
         None,
-        standard=4000.0,
+        standard=700.0,
         unit="Hz",
         gt=0.0,
         meaning="the lateral modes' own cut-off, same rule",
     )
     max_frequency_torsion_hz: Optional[float] = key(
         None,
+        standard=550.0,
         unit="Hz",
         gt=0.0,
         meaning="the torsion modes' own cut-off, same rule",
@@ -355,6 +358,7 @@ class RailTable(_Table):
     )
     residual_flexibility: bool = key(
         False,
+        standard=True,
         meaning=(
             "add the truncated modes' static compliance R at the seats and the wheels' normal "
             "contact ([residual-flexibility.md](residual-flexibility.md)); the receptance "

@@ -465,7 +465,8 @@ def build_model(case: dict, substructures=None) -> Model:
         raise CaseError(
             f"track.bays = {track['bays']}: expected more than {2 * reach:g} with "
             f"rail.residual_flexibility = true (R reaches {reach:g} bays either side of a load "
-            "and must stay within half the ring)"
+            "and must stay within half the ring; the standard preset has it, so a shorter "
+            "ring needs rail.residual_flexibility = false)"
         )
     length = track["bays"] * track["bay_length_m"]
     basis = rail_modal_basis(rail, length, rail_directions(rails))

@@ -8,6 +8,7 @@ docs/validation.md reports them; the tests hold them to their bars.
 from __future__ import annotations
 
 import warnings
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -18,10 +19,16 @@ from railcyc.studies.receptance import assemble_linear_track
 from railcyc.studies.references import section_matrix
 
 __all__ = [
+    "POINT_PAD_CASE",
+    "REFERENCE_MODELS",
     "hanging_sleeper_extremes",
     "hanging_sleeper_window",
     "highest_harmonics",
+    "mean_creep_forces",
     "modal_head_responses",
+    "reference_keys",
+    "sleeper_passing_harmonics",
+    "standard_bars",
 ]
 
 #: the hanging-sleeper window's speed: the paper's 40 m/s
@@ -64,9 +71,10 @@ def hanging_sleeper_window(user: dict) -> tuple:
     j = bays // 2
     x_sleeper = (j + 0.5) * bay_m
     user = {k: dict(v) if isinstance(v, dict) else v for k, v in user.items()}
-    user["run"] = {
-        "speed_m_per_s": SPEED_M_PER_S,
+    user["run"] = {  # the run keys given (a step, record_every) over the window's
         "record_every": 5,
+        **user.get("run", {}),
+        "speed_m_per_s": SPEED_M_PER_S,
         "start_position_m": x_sleeper - 5 * bay_m,
     }
     user["ballast"] = {"gap": [{"sleeper": j, "gap_m": 1e-3}]}
@@ -88,3 +96,130 @@ def highest_harmonics(case_user: dict) -> dict:
     """The highest retained harmonic (wavenumber index) of the rail modes, per direction."""
     basis = build_model(resolve_case(case_user)).basis
     return {d: int(basis.harmonic[basis.direction == d].max()) for d in set(basis.direction)}
+
+
+#: The smooth half-track of the sleeper-passing bar (docs/residual-flexibility.md,
+#: "The accuracy bars"): 40 bays of 0.6 m, a pad of 200 MN/m and 28 kN s/m, a half sleeper
+#: of 177.5 kg on 40 MN/m and 47 kN s/m (the half-track halves the sleeper's mass and its
+#: ballast), a 592 kg wheel carrying 51.2 kN through a Hertz constant of 7.93e10 N/m^1.5,
+#: 18 m/s, no rail damping.
+POINT_PAD_CASE: dict = {
+    "track": {"rails": 1, "bays": 40, "bay_length_m": 0.6},
+    "pad": {
+        "stiffness": [40e6, 40e6, 200e6, 225e3, 225e3, 150e3],
+        "damping": [10e3, 10e3, 28e3, 0.0, 0.0, 0.0],
+    },
+    "sleeper": {"mass_kg": 355.0},
+    "ballast": {"vertical_stiffness_n_per_m": 80e6, "vertical_damping_n_s_per_m": 94e3},
+    "vehicle": {"model": "wheel", "unsprung_mass_kg": 1184.0, "axle_load_n": 102.4e3},
+    "contact": {"hertz_constant_n_per_m1_5": 7.93e10},
+    "rail": {"modal_damping_ratio": 0.0},
+    "run": {"speed_m_per_s": 18.0, "start_position_m": 0.0, "record_every": 1},
+}
+
+
+def _merged(user: dict, over: dict) -> dict:
+    """``user`` with the tables of ``over`` merged key by key over its own."""
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in user.items()}
+    for table, values in over.items():
+        out[table] = {**out.get(table, {}), **values}
+    return out
+
+
+def _simulation(user: dict) -> Simulation:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # a shorter step for the larger bases
+        return Simulation(resolve_case(user))
+
+
+def sleeper_passing_harmonics(user: dict, bays: int = 11, from_m: float = 3.0) -> tuple:
+    """Amplitudes (N) of the contact force's harmonics k = 1..8 of the bay over ``bays`` whole
+    bays from ``from_m`` of travel, and the force's range over them (N), on wheel 0."""
+    sim = _simulation(user)
+    speed = sim.model.speed_m_per_s
+    bay_m = sim.model.case["track"]["bay_length_m"]
+    out = sim.run((from_m + bays * bay_m + 0.4) / speed)
+    x = out["time_s"] * speed
+    sel = (x >= from_m) & (x < from_m + bays * bay_m)
+    xs, force = x[sel], out["normal_force_n"][sel, 0]
+    amps = [2.0 * abs(np.mean(force * np.exp(-2j * np.pi * k * xs / bay_m))) for k in range(1, 9)]
+    return [float(a) for a in amps], float(force.max() - force.min())
+
+
+def mean_creep_forces(user: dict, duration_s: float = 0.1, from_s: float = 0.03) -> tuple:
+    """The mean longitudinal and lateral creep forces (N) on wheel 0 after ``from_s``."""
+    out = _simulation(user).run(duration_s)
+    sel = out["time_s"] > from_s
+    return tuple(float(out[c][sel, 0].mean()) for c in ("longitudinal_force_n", "lateral_force_n"))
+
+
+#: The bars' cases (docs/residual-flexibility.md, "The accuracy bars"):
+#: the hanging-sleeper impact on one rail and on two, straight and at a 2 mrad angle of attack
+#: (a lateral creep force of a fifth of the load; 20 bays: with a frequency cut-off the
+#: ring length is converged to 1e-4 of the load, docs/validation.md), the smooth point-pad
+#: half-track, and a yawed (2 mrad) and a driven (creepage 2e-3) wheelset on 20 bays at 40 m/s.
+_TANGENTIAL: dict = {
+    "track": {"rails": 2, "bays": 20},
+    "run": {"speed_m_per_s": 40.0, "record_every": 5},
+}
+BAR_CASES: dict[str, dict] = {
+    "impact_1_rail": {"track": {"rails": 1, "bays": 20}, "run": {"record_every": 1}},
+    "impact_2_rails": {"track": {"rails": 2, "bays": 20}, "run": {"record_every": 1}},
+    "impact_2_rails_yawed": {
+        "track": {"rails": 2, "bays": 20},
+        "vehicle": {"yaw_angle_rad": 2e-3},
+        "run": {"record_every": 1},
+    },
+    "sleeper_passing": POINT_PAD_CASE,
+    "yawed": _merged(_TANGENTIAL, {"vehicle": {"yaw_angle_rad": 2e-3}}),
+    "driven": _merged(_TANGENTIAL, {"vehicle": {"traction_creepage": 2e-3}}),
+}
+
+
+def reference_keys(name: str, user: dict) -> dict:
+    """The tables of a reference model on the bar case ``user`` (over the standard preset):
+    ``"modes_40khz"``, every mode below 40 kHz of both Timoshenko families and of torsion,
+    without R; ``"modes_4x_r"``, four times the standard preset's harmonics in every
+    direction, with R. Both at a step of at most 1e-5 s (the stability bound's, if smaller),
+    so that neither carries the standard preset's step error."""
+    run = {"time_step_s": 1e-5, "time_step_auto": True}
+    if name == "modes_40khz":
+        rail = {"max_frequency_hz": 40000.0, "shear_family": True, "residual_flexibility": False}
+        return {"rail": rail, "run": run}
+    if name == "modes_4x_r":
+        n = highest_harmonics(user)
+        # "N modes" = the rigid mode + pairs 1..N/2: four times the harmonics
+        rail = {**{f"modes_{d}": 8 * h for d, h in n.items()}, "residual_flexibility": True}
+        return {"rail": rail, "run": run}
+    raise ValueError(f"reference {name!r}: expected one of {', '.join(REFERENCE_MODELS)}")
+
+
+#: The two reference models of the bars, by the name ``reference_keys`` takes.
+REFERENCE_MODELS = {
+    "modes_40khz": "every mode below 40 kHz (both bending families and torsion), without R",
+    "modes_4x_r": "four times the standard preset's harmonics in every direction, with R",
+}
+
+
+def standard_bars(reference: Optional[str] = None, only: Optional[Sequence[str]] = None) -> dict:
+    """Every time-domain bar's quantities of the standard preset (``reference`` None) or of a
+    reference model on the bars' cases: the impact extremes over the static load ``[max,
+    min]``, the sleeper-passing harmonics and range (N), and the mean creep forces (N)."""
+    out: dict = {}
+    for name, case in BAR_CASES.items():
+        if only is not None and name not in only:
+            continue
+        user = case if reference is None else _merged(case, reference_keys(reference, case))
+        if name == "impact_2_rails_yawed":
+            window = hanging_sleeper_window(user)[0]
+            out[name] = {c: list(window[c]) for c in ("normal_force_n", "lateral_force_n")}
+        elif name.startswith("impact"):
+            out[name] = list(hanging_sleeper_extremes(user))
+        elif name == "sleeper_passing":
+            amps, span = sleeper_passing_harmonics(user)
+            out[name] = {"harmonics_n": amps, "range_n": span}
+        elif name == "yawed":
+            out[name] = {"lateral_force_n": mean_creep_forces(user)[1]}
+        else:
+            out[name] = {"longitudinal_force_n": mean_creep_forces(user)[0]}
+    return out
