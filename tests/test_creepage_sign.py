@@ -22,6 +22,9 @@ def driven():
             "track": {"bays": 10},
             "rail": {"max_frequency_hz": 1500.0},
             "vehicle": {"traction_creepage": TRACTION},
+            # the torsion modes to 1.5 kHz: the creep forces' damping bounds the step below the
+            # standard preset's, so the paper's step
+            "run": {"time_step_s": 2e-5},
         }
     )
     sim = Simulation(case)

@@ -562,7 +562,7 @@ def standard_static():
 def test_the_standard_static_head_response_is_within_half_a_percent_of_the_fe_track(
     standard_static, where, force, quantity
 ):
-    # The issue's 3D static bar: head displacement and roll under 10 kN lateral and 100 kN
+    # The 3D static bar: head displacement and roll under 10 kN lateral and 100 kN
     # vertical at the head, over a sleeper and at mid-span, within 0.5 % of the FE track, for
     # the model's static flexibility: the modes + R (tabulated, banded as in the kernel) at
     # every seat and at the load. Measured: within 0.17 % (the roll under the lateral load over
@@ -576,12 +576,13 @@ def test_the_standard_static_head_response_is_within_half_a_percent_of_the_fe_tr
 
 
 def test_what_a_run_takes_of_the_static_bar(standard_static):
-    # A run applies R to the normal contact force only (docs/residual-flexibility.md, "What the
-    # kernel approximates"). The vertical head displacement in the kernel's form (equivalent
-    # pads, the head force through R) meets the bar (measured -0.009 % over a sleeper and at
-    # mid-span); a lateral head force, which in a run is a creep force, reaches the rail through
-    # the modes alone while the pads see R: its head displacement misses the FE track by
-    # 3.6-7.1 % and the roll by 7.0-15.3 % (measured), outside the bar, as the page says.
+    # A run applies R to the normal contact force only (docs/residual-flexibility.md,
+    # "What the kernel approximates"). The vertical head displacement in the kernel's form
+    # (equivalent pads, the head force through R) meets the bar (measured -0.009 % over a
+    # sleeper and at mid-span); a lateral head force, which in a run is a creep force, reaches
+    # the rail through the modes alone while the pads see R: its head displacement misses the
+    # FE track by 3.6-7.1 % and the roll by 7.0-15.3 % (measured), outside the bar, as the page
+    # says.
     from railcyc.model.residual import PAD_BAND_BAYS
     from railcyc.studies.convergence import modal_head_responses
 

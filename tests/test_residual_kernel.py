@@ -2,13 +2,20 @@
 (``rail.residual_flexibility = true``, docs/residual-flexibility.md, "In the kernel"): its
 static start and its hanging-sleeper impact against modes-only runs with many more modes."""
 
+import json
 import warnings
+from pathlib import Path
 
 import pytest
 
 from railcyc.case import resolve_case
 from railcyc.run.simulate import Simulation
-from test_standard_preset import hanging_sleeper_extremes
+from railcyc.studies.convergence import BAR_CASES, hanging_sleeper_extremes
+
+# every mode below 40 kHz, without R, on the bar cases (tests/test_standard_bars.py)
+MODES_40KHZ = json.loads((Path(__file__).parent / "data" / "standard_references.json").read_text())[
+    "modes_40khz"
+]
 
 BAY_M = 0.6
 # the paper's content on a 20-bay ring: its 60-bay cut-offs, 35 modes per direction
@@ -41,14 +48,13 @@ def test_the_static_start_with_r_meets_the_converged_modes(x_m):
     assert abs(with_r / ref - 1.0) < 2.5e-3, with_r / ref - 1.0
 
 
-def test_the_hanging_sleeper_impact_with_r_meets_the_standard_preset():
-    # The half-track on 20 bays (tests/test_standard_preset.py's impact): the paper's content
-    # + R against the standard preset (its 2x and 4x harmonics are within 0.13 % of it,
-    # tested there). Bar: 0.3 % of the static load on the max and the min; the paper's content
-    # alone misses it by several times.
-    track = {"track": {"rails": 1, "bays": 20}}
-    reference = hanging_sleeper_extremes({"preset": "standard", **track})
-    paper = {"preset": "paper", **track, "rail": {"modes_vertical": 34}}
+def test_the_hanging_sleeper_impact_with_r_meets_the_converged_modes():
+    # The half-track on 20 bays: the paper's content + R against every mode below 40 kHz (the
+    # stored reference of the standard preset's bars). Bar: 0.3 % of the static load on the
+    # max and the min; the paper's content alone misses it by several times (2.5 % at the min).
+    case = BAR_CASES["impact_1_rail"]
+    paper = {"preset": "paper", **case, "rail": {"modes_vertical": 34}}
+    reference = MODES_40KHZ["impact_1_rail"]
     modes = hanging_sleeper_extremes(paper)
     with_r = hanging_sleeper_extremes(
         {**paper, "rail": {"modes_vertical": 34, "residual_flexibility": True}}
@@ -57,16 +63,13 @@ def test_the_hanging_sleeper_impact_with_r_meets_the_standard_preset():
     assert max(abs(m - r) for m, r in zip(with_r, reference)) < 3e-3, (with_r, reference)
 
 
-@pytest.mark.slow
-def test_the_hanging_sleeper_impact_with_r_on_two_rails_meets_the_standard_preset():
+def test_the_hanging_sleeper_impact_with_r_on_two_rails_meets_the_converged_modes():
     # The same under one rail of a wheelset on two rails, so that the lateral and torsional R
-    # act in time too (the wheelset rolls over the hanging sleeper). Measured: the paper's
-    # content alone misses the min by 2.2 % of the load against the standard preset, + R
-    # is within 0.19 % (the standard preset is within 0.11 % of 4x its modes on two rails,
-    # docs/validation.md). Same bar as above.
-    track = {"track": {"rails": 2, "bays": 20}}
-    reference = hanging_sleeper_extremes({"preset": "standard", **track})
-    paper = {"preset": "paper", **track, "rail": PAPER_20}
+    # act in time too (the wheelset rolls over the hanging sleeper), the paper's full content
+    # (35 modes per direction on this ring). Same reference and bar as above.
+    case = BAR_CASES["impact_2_rails"]
+    paper = {"preset": "paper", **case, "rail": PAPER_20}
+    reference = MODES_40KHZ["impact_2_rails"]
     modes = hanging_sleeper_extremes(paper)
     with_r = hanging_sleeper_extremes({**paper, "rail": {**PAPER_20, "residual_flexibility": True}})
     assert max(abs(m - r) for m, r in zip(modes, reference)) > 6e-3, (modes, reference)

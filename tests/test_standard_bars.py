@@ -44,7 +44,7 @@ def test_the_references_are_of_this_preset_s_modes_and_say_how_they_were_made():
 @pytest.mark.parametrize("reference", REFERENCES)
 @pytest.mark.parametrize("case", ["impact_1_rail", "impact_2_rails"])
 def test_hanging_sleeper_extremes_within_0p3_percent_of_the_references(standard, case, reference):
-    # the bar: max and min contact force near the hanging sleeper (1 mm, 40 m/s) within
+    # the bar: max and min contact force near the hanging sleeper (1 mm, 40 m/s) within
     # 0.3 % of the static load of each reference (measured: at most 0.073 %, the two-rail max
     # against the 40 kHz modes; docs/residual-flexibility.md)
     for got, ref in zip(standard[case], STORED[reference][case]):
@@ -74,7 +74,7 @@ def test_the_yawed_two_rail_impact_within_its_bars(standard, reference):
 
 @pytest.mark.parametrize("reference", REFERENCES)
 def test_sleeper_passing_harmonics_within_15_percent_and_10_n(standard, reference):
-    # the bar on the smooth point-pad half-track: harmonics k = 1..8 of the bay within
+    # the bar on the smooth point-pad half-track: harmonics k = 1..8 of the bay within
     # 15 % + 10 N of each reference (measured: within 5.1 %), the force's range within 10 %
     # (measured +1.2 % and -0.2 %)
     got, ref = standard["sleeper_passing"], STORED[reference]["sleeper_passing"]
@@ -97,7 +97,7 @@ def test_the_paper_s_modes_alone_miss_the_sleeper_passing_bar():
     "case, channel", [("yawed", "lateral_force_n"), ("driven", "longitudinal_force_n")]
 )
 def test_tangential_forces_within_1_percent(standard, case, channel, reference):
-    # the bar: the mean creep force of a yawed (2 mrad) and of a driven (creepage
+    # the bar: the mean creep force of a yawed (2 mrad) and of a driven (creepage
     # 2e-3) wheelset within 1 % of each reference (measured -0.23 % and -0.01 %)
     got, ref = standard[case][channel], STORED[reference][case][channel]
     assert abs(got / ref - 1.0) < 1e-2, (case, reference, got, ref)
