@@ -17,14 +17,6 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 CASE = ROOT / "examples" / "wheelset.toml"
 OUTPUT = {"ballast_force": [29, 30, 31], "pad_force": [30], "rail_bending": [29, 30]}
-# The rail's bending moment reads the modes alone, so it takes the modes-only content of the
-# tutorial's [rail] and [run] blocks (every mode below 20 kHz, 4 kHz laterally, no R)
-RAIL = {
-    "max_frequency_hz": 20000.0,
-    "max_frequency_lateral_hz": 4000.0,
-    "residual_flexibility": False,
-}
-RUN = {"time_step_s": 1.8e-5, "record_every": 5}
 
 
 def measure() -> dict:
@@ -38,8 +30,6 @@ def measure() -> dict:
 
     user = tomllib.loads(CASE.read_text())
     user["output"] = OUTPUT
-    user["rail"] = {**user.get("rail", {}), **RAIL}
-    user["run"] = {**user.get("run", {}), **RUN}
     case = resolve_case(user)
     sim = Simulation(case)
     bay = case["track"]["bay_length_m"]
