@@ -147,8 +147,13 @@ def prediction(xi: float, n: float) -> np.ndarray:
     # (railcyc.studies.receptance,
     # checked against Heckl's method in tests/test_receptance.py): the half-track is the track
     # under the wheelset's symmetric load; the same ring and rail modes as the time domain
+    # (the paper preset, as the time domain: its modes alone, without R)
     half = resolve_case(
-        {"track": {"bays": BAYS, "rails": 1}, "rail": {"max_frequency_hz": MAX_FREQUENCY_HZ}}
+        {
+            "preset": "paper",
+            "track": {"bays": BAYS, "rails": 1},
+            "rail": {"max_frequency_hz": MAX_FREQUENCY_HZ},
+        }
     )
     receptance = receptance_matrix(half, freq, POSITIONS_M, POSITIONS_M)
     out = []
