@@ -26,6 +26,7 @@ use crate::vehicle::Vehicle;
 mod residual;
 pub mod statics;
 mod tangent;
+mod tangent_residual;
 mod workspace;
 
 use residual::ResidualScratch;
@@ -309,6 +310,17 @@ impl System {
                 got: table.n_seats().to_string(),
                 expected: format!("{} (the seats of the track)", self.seat_list.len()),
             });
+        }
+        let rail = |k: usize| {
+            let (i, j) = self.seat_list[k];
+            self.subs[i].seats[j].rail
+        };
+        if let Some(b) = table.blocks().iter().find(|b| rail(b.row) != rail(b.col)) {
+            return Err(KernelError::invalid(
+                "residual pad_pairs",
+                format!("({}, {})", b.row, b.col),
+                "pairs of seats on one rail (R couples the points of one rail)",
+            ));
         }
         self.plan.compile_feet(&self.rails.basis);
         self.residual = Some(table);

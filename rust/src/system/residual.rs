@@ -29,14 +29,14 @@ pub struct ResidualScratch {
     /// The pad force on the sleeper at every seat (this workspace's last evaluation).
     pub(super) seat_force: Vec<Point6>,
     /// Per wheel: the seats its head force reaches, with r_wk.
-    near: Vec<Vec<(usize, Point6)>>,
+    pub(super) near: Vec<Vec<(usize, Point6)>>,
     /// Per wheel: K_eff r_w over every seat, and the seats it is nonzero at.
-    kr: Vec<Vec<Point6>>,
-    kr_seats: Vec<Vec<usize>>,
+    pub(super) kr: Vec<Vec<Point6>>,
+    pub(super) kr_seats: Vec<Vec<usize>>,
     delta0: Vec<f64>,
     delta1: Vec<f64>,
-    compliance: Vec<f64>,
-    delta: Vec<f64>,
+    pub(super) compliance: Vec<f64>,
+    pub(super) delta: Vec<f64>,
     work: Vec<f64>,
     /// Per wheel: (its normal force, its rail's total vertical displacement at the contact).
     pub(super) normal: Vec<(f64, f64)>,
@@ -230,7 +230,7 @@ impl System {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::system::tests::{state, system};
     use crate::track::residual::PadBlock;
@@ -239,7 +239,7 @@ mod tests {
     /// motion `r` at every seat in reach per unit head force, the head's own `c`; and the
     /// system's own pad at every seat, alone (R between the feet taken as zero, so the
     /// equivalent pads are the pads themselves).
-    fn constant_table(s: &System, end_m: f64, r: Point6, c: f64) -> Residual {
+    pub(in crate::system) fn constant_table(s: &System, end_m: f64, r: Point6, c: f64) -> Residual {
         let n = 41;
         let d: Vec<f64> = (0..n)
             .map(|i| -end_m + 2.0 * end_m * i as f64 / (n - 1) as f64)
@@ -306,7 +306,7 @@ mod tests {
 
     /// A table that couples every seat to the seats of its rail within 1.3 m (two bays) by
     /// full blocks, and a head whose R reaches the seats within 1.5 m with every component.
-    fn coupled_table(s: &System) -> Residual {
+    pub(in crate::system) fn coupled_table(s: &System) -> Residual {
         let (n, end) = (61, 1.5);
         let d: Vec<f64> = (0..n)
             .map(|i| -end + 2.0 * end * i as f64 / (n - 1) as f64)

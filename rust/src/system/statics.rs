@@ -18,6 +18,7 @@ use faer::linalg::solvers::{FullPivLu, PartialPivLu, Solve};
 use faer::{Accum, Mat, MatRef, Par};
 
 use super::tangent::{Local, Points, Tangent};
+use super::tangent_residual::ResidualFactors;
 use super::{System, Workspace};
 use crate::error::{KernelError, KernelResult};
 
@@ -64,21 +65,23 @@ struct SubFactor {
 
 /// The factorised small system over (probes, vehicle coordinates), with what a solve needs to
 /// recover the loads from it.
-struct PointFactors {
+pub(super) struct PointFactors {
     lu: PartialPivLu<f64>,
     subs: Vec<SubFactor>,
     /// Per wheel: the loads' weights per probe displacement and per vehicle coordinate.
     wheels: Vec<([f64; 6], Mat<f64>)>,
 }
 
-/// A factorised tangent: through the points, or dense where the small system is singular.
+/// A factorised tangent: through the points (with R through its own small system), or dense
+/// where the small system is singular.
 enum Factorised {
     Points(PointFactors),
+    Residual(ResidualFactors),
     Dense(Factors, Vec<Mat<f64>>),
 }
 
 /// Whether an LU with partial pivoting of `a` has a pivot that is zero to working precision.
-fn lu_is_singular(a: MatRef<'_, f64>, lu: &PartialPivLu<f64>) -> bool {
+pub(super) fn lu_is_singular(a: MatRef<'_, f64>, lu: &PartialPivLu<f64>) -> bool {
     let u = lu.U();
     (0..a.ncols()).any(|k| {
         let col_max = (0..a.nrows()).fold(0.0f64, |m, i| m.max(a[(i, k)].abs()));
@@ -95,10 +98,27 @@ fn dependent_column(a: MatRef<'_, f64>) -> usize {
 }
 
 impl System {
+    /// The LU of each substructure's own block (`Local::subs`); None where one is singular
+    /// to working precision.
+    pub(super) fn sub_lus(&self, loc: &Local) -> Option<Vec<PartialPivLu<f64>>> {
+        loc.subs
+            .iter()
+            .map(|ss| {
+                let lu = PartialPivLu::new(ss.as_ref());
+                (!lu_is_singular(ss.as_ref(), &lu)).then_some(lu)
+            })
+            .collect()
+    }
+
     /// Factorise the small system over (probe displacements, vehicle coordinates), each
     /// substructure condensed out through the LU of its block; None where it or a
     /// substructure block is singular to working precision.
-    fn factorise_points(&self, pts: &Points, s: &[Mat<f64>], loc: &Local) -> Option<PointFactors> {
+    pub(super) fn factorise_points(
+        &self,
+        pts: &Points,
+        s: &[Mat<f64>],
+        loc: &Local,
+    ) -> Option<PointFactors> {
         let n_v = self.vehicle.n();
         let (off, n_p) = pts.probe_offsets();
         let k_pad = self.pad_matrix();
@@ -146,12 +166,7 @@ impl System {
         }
         let mut subs = Vec::with_capacity(self.subs.len());
         let mut k = 0;
-        for (i, sub) in self.subs.iter().enumerate() {
-            let ss = &loc.subs[i];
-            let lu = PartialPivLu::new(ss.as_ref());
-            if lu_is_singular(ss.as_ref(), &lu) {
-                return None;
-            }
+        for ((i, sub), lu) in self.subs.iter().enumerate().zip(self.sub_lus(loc)?) {
             let n_q = sub.n_q();
             let n_seats = sub.seats.len();
             // its rows against its probes, B^T K per seat; the probe rows against it
@@ -192,24 +207,12 @@ impl System {
     }
 
     /// Solve J s = b (displacement layout) through the small system.
-    fn solve_points(&self, pts: &Points, f: &PointFactors, b: &[f64]) -> Vec<f64> {
+    pub(super) fn solve_points(&self, pts: &Points, f: &PointFactors, b: &[f64]) -> Vec<f64> {
         let n_modes = self.rails.basis.n_modes();
         let n_v = self.vehicle.n();
         let (off, n_p) = pts.probe_offsets();
         let mut rhs = Mat::<f64>::zeros(n_p + n_v, 1);
-        for (r, probe) in pts.probe.iter().enumerate() {
-            let rr = r * n_modes;
-            let scaled = Mat::from_fn(n_modes, 1, |m, _| b[rr + m] / pts.diag[m]);
-            let block = rhs.as_mut().submatrix_mut(off[r], 0, probe.ncols(), 1);
-            matmul(
-                block,
-                Accum::Replace,
-                probe.transpose(),
-                &scaled,
-                1.0,
-                Par::Seq,
-            );
-        }
+        pts.probe_rhs(n_modes, b, rhs.as_mut());
         let mut y = Vec::with_capacity(f.subs.len());
         for (i, sf) in f.subs.iter().enumerate() {
             let r = self.sub_range(i);
@@ -267,14 +270,7 @@ impl System {
                 loads[r][(lc, 0)] = pts.sigma * sol[(off[r] + pc, 0)];
             }
         }
-        for (r, load) in pts.load.iter().enumerate() {
-            let rr = r * n_modes;
-            let mut pf = Mat::<f64>::zeros(n_modes, 1);
-            matmul(pf.as_mut(), Accum::Replace, load, &loads[r], 1.0, Par::Seq);
-            for m in 0..n_modes {
-                out[rr + m] = (b[rr + m] - pf[(m, 0)]) / pts.diag[m];
-            }
-        }
+        pts.modes_from_loads(n_modes, b, &loads, &mut out);
         out
     }
 
@@ -374,7 +370,9 @@ impl System {
     /// pay (`s` None, see `points_pay`) or that small system is singular (bad input: a
     /// coordinate nothing holds), the dense route, which names the coordinate exactly as it
     /// always has (fully pivoted LU of the substructure block or of the condensed core), or
-    /// factorises the tangent where it is regular after all.
+    /// factorises the tangent where it is regular after all. With R always through the points
+    /// (`tangent_residual.rs`); where that small system is singular, the dense route of the
+    /// modes alone names the coordinate (R holds nothing that the pads do not).
     fn factorise_at(
         &self,
         pts: &Points,
@@ -382,7 +380,13 @@ impl System {
         d: &[f64],
         ground: &[f64],
     ) -> Result<Factorised, usize> {
-        let loc = self.local_tangent(pts, d, ground);
+        let mut loc = self.local_tangent(pts, d, ground, true);
+        if let (Some(weights), Some(s)) = (loc.residual.take(), s) {
+            if let Some(f) = self.factorise_points_residual(pts, s, &loc, weights) {
+                return Ok(Factorised::Residual(f));
+            }
+            loc = self.local_tangent(pts, d, ground, false);
+        }
         if let Some(f) = s.and_then(|s| self.factorise_points(pts, s, &loc)) {
             return Ok(Factorised::Points(f));
         }
@@ -391,15 +395,24 @@ impl System {
         Ok(Factorised::Dense(self.factorise(t)?, rs))
     }
 
-    fn solve_factorised(&self, pts: &Points, f: &Factorised, b: &[f64]) -> Vec<f64> {
+    fn solve_factorised(
+        &self,
+        pts: &Points,
+        s: Option<&[Mat<f64>]>,
+        f: &Factorised,
+        b: &[f64],
+    ) -> Vec<f64> {
         match f {
             Factorised::Points(p) => self.solve_points(pts, p, b),
+            Factorised::Residual(p) => {
+                self.solve_points_residual(pts, s.expect("R's factors need S"), p, b)
+            }
             Factorised::Dense(d, rs) => self.solve_tangent(d, rs, b),
         }
     }
 
     /// Static residual: accelerations at (d, v = 0), quasi-static, plus M^-1 K_ground d_v.
-    fn static_residual(
+    pub(super) fn static_residual(
         &self,
         ws: &mut Workspace,
         d: &[f64],
@@ -423,8 +436,22 @@ impl System {
         }
     }
 
+    /// With R, each wheel's own compliance at the start position (R's head-head, less the
+    /// equivalent pads' relief; `system::residual`); None without R.
+    fn head_compliance(&self) -> Option<Vec<f64>> {
+        self.residual.as_ref()?;
+        let n = self.n_dof;
+        let mut ws = self.workspace();
+        let (y, mut dy) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+        self.evaluate_as(true, &mut ws, 0.0, &y, &mut dy);
+        let scratch = ws.residual.as_ref()?;
+        let n_w = self.vehicle.wheels.len();
+        Some((0..n_w).map(|w| scratch.compliance[w * n_w + w]).collect())
+    }
+
     /// The starting point: the vehicle on linearised Hertz springs into an undeformed rail, every
-    /// wheel carrying `wheel_load_n` (docs/model.md section 9). Solves
+    /// wheel carrying `wheel_load_n` (docs/model.md section 9); with R each spring in series
+    /// with the head's own compliance (`head_compliance`). Solves
     /// (K + k_lin sum_w g_w g_w^T) x = F + sum_w g_w (W - k_lin delta0), g_w = d(u_z of wheel w)/dx.
     fn initial_guess(&self, wheel_load_n: f64) -> Result<Vec<f64>, usize> {
         let n_v = self.vehicle.n();
@@ -433,7 +460,15 @@ impl System {
         let k_lin = hertz.stiffness_at_force_n_per_m(wheel_load_n);
         let mut lhs = Mat::from_fn(n_v, n_v, |i, j| self.vehicle.stiffness_entry(i, j));
         let mut rhs = Mat::from_fn(n_v, 1, |i, _| self.vehicle.static_force[i]);
-        for wheel in &self.vehicle.wheels {
+        let series = self.head_compliance();
+        for (w, wheel) in self.vehicle.wheels.iter().enumerate() {
+            // with R the head's own compliance c (R's, less the pads' relief) is in series
+            // with the Hertz spring: N = W at a penetration of approach + c W, and the spring
+            // is k / (1 + c k); so the first tangent meets the Hertz law where the root does
+            let (k_lin, approach) = match &series {
+                Some(c) => (k_lin / (1.0 + c[w] * k_lin), approach + c[w] * wheel_load_n),
+                None => (k_lin, approach),
+            };
             let g: Vec<f64> = wheel.attachment.iter().map(|a| a[2]).collect();
             for i in 0..n_v {
                 rhs[(i, 0)] += g[i] * (wheel_load_n - k_lin * approach);
@@ -525,7 +560,9 @@ impl System {
         let scale = 1.0 + max_abs(&r);
         // the rail points and their products over the modes, fixed for the whole solve
         let pts = self.points();
-        let cap = self.points_pay(&pts).then(|| self.capacitance(&pts));
+        // (with R always: its tangent goes through the points)
+        let cap =
+            (self.residual.is_some() || self.points_pay(&pts)).then(|| self.capacitance(&pts));
         // the tangent last factorised
         let mut current: Option<Factorised> = None;
         for iteration in 1..=max_iterations {
@@ -537,7 +574,7 @@ impl System {
             }
             let factors = current.as_ref().expect("factorised above");
             let minus_r: Vec<f64> = r.iter().map(|x| -x).collect();
-            let step = self.solve_factorised(&pts, factors, &minus_r);
+            let step = self.solve_factorised(&pts, cap.as_deref(), factors, &minus_r);
             if step.iter().any(|s| !s.is_finite()) {
                 let t = self.static_tangent(&d);
                 let dense = MatRef::from_row_major_slice(&t, n, n);
@@ -561,11 +598,8 @@ impl System {
             }
             // keep the factorisation (a chord step) while a full step cuts the residual at
             // least tenfold: near the solution only the Hertz law and the gaps change the
-            // tangent, and a refactorisation costs the small system's LU. With R the tangent
-            // leaves R out whatever the state, so Newton converges linearly anyway, and a
-            // full step that halves the residual keeps it too
-            let keep = if self.residual.is_some() { 0.5 } else { 0.1 };
-            if !(lam == 1.0 && norm(&dy[n..]) <= keep * norm0) {
+            // tangent, and a refactorisation costs the small system's LU
+            if !(lam == 1.0 && norm(&dy[n..]) <= 0.1 * norm0) {
                 current = None;
             }
             d.copy_from_slice(&trial);
@@ -586,7 +620,7 @@ impl System {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     #[test]
@@ -648,7 +682,7 @@ mod tests {
                 "no rigid mode shifted"
             );
             let cap = s.capacitance(&pts);
-            let loc = s.local_tangent(&pts, &d, &ground);
+            let loc = s.local_tangent(&pts, &d, &ground, true);
             let points = s
                 .factorise_points(&pts, &cap, &loc)
                 .expect("a regular tangent");
@@ -658,19 +692,26 @@ mod tests {
             let b: Vec<f64> = (0..n).map(|k| (0.7 * k as f64 + 0.2).sin()).collect();
             let x = s.solve_points(&pts, &points, &b);
             let y = s.solve_tangent(&dense, &rs, &b);
-            let n_r = rails * s.rails.basis.n_modes();
-            for block in [0..n_r, n_r..s.vehicle_offset, s.vehicle_range()] {
-                let scale = y[block.clone()].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-                let err = block
-                    .clone()
-                    .fold(0.0f64, |m, k| m.max((x[k] - y[k]).abs()));
-                // two backward-stable LU solves of one system differ by round-off times its
-                // condition number (pads 1e8 N/m against sleepers' 1e2 rad^2/s^2: ~1e5 here)
-                assert!(
-                    err <= 1e-10 * scale,
-                    "rails={rails} {block:?}: {err} of {scale}"
-                );
-            }
+            // two backward-stable LU solves of one system differ by round-off times its
+            // condition number (pads 1e8 N/m against sleepers' 1e2 rad^2/s^2: ~1e5 here)
+            assert_same_step(&s, &x, &y, 1e-10);
+        }
+    }
+
+    /// Two solutions x and y of one step agree within `tol` of y's largest entry in each
+    /// block of coordinates (rails, substructures, vehicle).
+    pub(in crate::system) fn assert_same_step(s: &System, x: &[f64], y: &[f64], tol: f64) {
+        let n_r = s.rails.count * s.rails.basis.n_modes();
+        for block in [0..n_r, n_r..s.vehicle_offset, s.vehicle_range()] {
+            let scale = y[block.clone()].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let err = block
+                .clone()
+                .fold(0.0f64, |m, k| m.max((x[k] - y[k]).abs()));
+            assert!(
+                err <= tol * scale,
+                "rails={} {block:?}: {err} of {scale}",
+                s.rails.count
+            );
         }
     }
 }

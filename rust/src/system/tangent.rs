@@ -18,11 +18,13 @@
 //! singular (to name the free coordinate).
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, Par};
+use faer::{Accum, Mat, MatMut, Par};
 
+use super::tangent_residual::ResidualWeights;
 use super::System;
 use crate::track::coupling::section_matrix;
 use crate::track::modal::{Axis, N_AXIS};
+use crate::track::pad::Point6;
 
 /// A rail mode with omega^2 this small against the largest is a rigid-ring mode (omega = 0 up
 /// to the round-off of the modal analysis): D has no usable inverse there (see `Points`).
@@ -57,6 +59,44 @@ pub(super) struct Points {
 }
 
 impl Points {
+    /// The probes' displacements under the rail rows' right-hand side alone,
+    /// Q^T D'^-1 b_q rail by rail (b in displacement layout), into the first rows of `out`.
+    pub(super) fn probe_rhs(&self, n_modes: usize, b: &[f64], mut out: MatMut<'_, f64>) {
+        let (off, _) = self.probe_offsets();
+        for (r, probe) in self.probe.iter().enumerate() {
+            let rr = r * n_modes;
+            let scaled = Mat::from_fn(n_modes, 1, |m, _| b[rr + m] / self.diag[m]);
+            let block = out.as_mut().submatrix_mut(off[r], 0, probe.ncols(), 1);
+            matmul(
+                block,
+                Accum::Replace,
+                probe.transpose(),
+                &scaled,
+                1.0,
+                Par::Seq,
+            );
+        }
+    }
+
+    /// The rail modes from the rail rows and the loads on each rail: D'^-1 (b_q - P L), into
+    /// `out` (displacement layout).
+    pub(super) fn modes_from_loads(
+        &self,
+        n_modes: usize,
+        b: &[f64],
+        loads: &[Mat<f64>],
+        out: &mut [f64],
+    ) {
+        for (r, load) in self.load.iter().enumerate() {
+            let rr = r * n_modes;
+            let mut pf = Mat::<f64>::zeros(n_modes, 1);
+            matmul(pf.as_mut(), Accum::Replace, load, &loads[r], 1.0, Par::Seq);
+            for m in 0..n_modes {
+                out[rr + m] = (b[rr + m] - pf[(m, 0)]) / self.diag[m];
+            }
+        }
+    }
+
     /// Index of each rail's first probe among all probes, and the number of probes.
     pub(super) fn probe_offsets(&self) -> (Vec<usize>, usize) {
         let mut off = Vec::with_capacity(self.probe.len());
@@ -79,6 +119,8 @@ pub(super) struct Local {
     pub(super) vv: Mat<f64>,
     /// Per substructure: its own block, -diag(omega^2) - the pads - the active supports.
     pub(super) subs: Vec<Mat<f64>>,
+    /// With R: its weights (`tangent_residual.rs`), in place of `wheels`.
+    pub(super) residual: Option<ResidualWeights>,
 }
 
 /// The tangent of the static residual in blocks, multiplied out (the dense route).
@@ -240,8 +282,15 @@ impl System {
 
     /// The small blocks of the static tangent at displacements d (velocities zero). `ground`
     /// is the vehicle's M^-1 K_ground (n_v x n_v, row-major) added to the vehicle rows, or
-    /// empty.
-    pub(super) fn local_tangent(&self, pts: &Points, d: &[f64], ground: &[f64]) -> Local {
+    /// empty. With `with_r` and R in the system, R's weights in place of the wheels' (the
+    /// tangent of the right-hand side with R); otherwise the tangent of the modes alone.
+    pub(super) fn local_tangent(
+        &self,
+        pts: &Points,
+        d: &[f64],
+        ground: &[f64],
+        with_r: bool,
+    ) -> Local {
         let n_v = self.vehicle.n();
         let k_pad = self.pad_matrix();
         let mut subs = Vec::with_capacity(self.subs.len());
@@ -273,7 +322,13 @@ impl System {
             subs.push(ss);
         }
         let mut vv = Mat::<f64>::zeros(n_v, n_v);
-        let mut wheels = self.contact_tangent(pts, d, &mut vv);
+        let (mut wheels, mut residual) = (vec![], None);
+        match (&self.residual, with_r) {
+            (Some(table), true) => {
+                residual = Some(self.residual_weights(table, pts, d, &mut vv));
+            }
+            _ => wheels = self.contact_tangent(pts, d, &mut vv),
+        }
         // vehicle rows: M^-1 (dF/dd - K d_v) + M^-1 K_ground
         for i in 0..n_v {
             for j in 0..n_v {
@@ -293,7 +348,70 @@ impl System {
         for (_, _, r_v) in wheels.iter_mut() {
             self.vehicle.solve_mass(r_v);
         }
-        Local { wheels, vv, subs }
+        for (r_v, _) in residual.iter_mut().flat_map(|r| r.wheels.iter_mut()) {
+            self.vehicle.solve_mass(r_v);
+        }
+        Local {
+            wheels,
+            vv,
+            subs,
+            residual,
+        }
+    }
+
+    /// The contact law's tangent at a wheel carrying `normal` with its motion `u_wheel`:
+    /// d(on-wheel)/d(normal) times `k` (the Hertz stiffness makes it per unit penetration, 1
+    /// leaves it per unit normal force), and d(on-wheel)/d(wheel yaw u_theta_z). The FASTSIM
+    /// forces' parts by central differences of the law.
+    pub(super) fn contact_law_tangent(
+        &self,
+        normal: f64,
+        k: f64,
+        u_wheel: &Point6,
+    ) -> ([f64; 6], [f64; 6]) {
+        let hertz = &self.contact.hertz;
+        let mut c_p = [0.0, 0.0, k, 0.0, 0.0, 0.0];
+        let mut c_y = [0.0; 6];
+        if let (Some(fastsim), true) = (&self.contact.tangential, normal > 0.0) {
+            let creep_x = -self.vehicle.traction_creepage;
+            let creep_y = -(self.vehicle.yaw_angle_rad + u_wheel[5]);
+            let forces = |n: f64, cy: f64| -> [f64; 3] {
+                let (ax, by) = hertz.semi_axes_m(n);
+                let coef = match self.kalker {
+                    Some(c) if ax.is_finite() && by.is_finite() => Ok(c),
+                    _ => crate::contact::kalker::kalker_coefficients(
+                        ax,
+                        by,
+                        self.contact.poisson_ratio,
+                    ),
+                };
+                let Ok(coef) = coef else { return [0.0; 3] };
+                let f = fastsim.forces(
+                    ax,
+                    by,
+                    n,
+                    creep_x,
+                    cy,
+                    0.0,
+                    self.contact.shear_modulus_pa,
+                    coef,
+                    self.contact.friction_coefficient,
+                );
+                [f.longitudinal_n, f.lateral_n, f.spin_moment_n_m]
+            };
+            // central differences: relative in N, and in the creepage against the scale
+            // at which FASTSIM saturates (~1e-3)
+            let h_n = 1e-6 * normal;
+            let h_c = 1e-8 + 1e-6 * creep_y.abs();
+            let (fn_hi, fn_lo) = (forces(normal + h_n, creep_y), forces(normal - h_n, creep_y));
+            let (fc_hi, fc_lo) = (forces(normal, creep_y + h_c), forces(normal, creep_y - h_c));
+            for (slot, m) in [0usize, 1, 5].into_iter().zip(0..3) {
+                c_p[slot] = k * (fn_hi[m] - fn_lo[m]) / (2.0 * h_n);
+                // the lateral creepage is -(yaw angle + u_theta_z)
+                c_y[slot] = -(fc_hi[m] - fc_lo[m]) / (2.0 * h_c);
+            }
+        }
+        (c_p, c_y)
     }
 
     /// The wheel-rail contact's part of the tangent, in force units: per wheel (the loads'
@@ -323,47 +441,7 @@ impl System {
                 hertz.stiffness_n_per_m(penetration),
             );
             // d(on_wheel)/d(penetration) and d(on_wheel)/d(wheel yaw u_theta_z)
-            let mut c_p = [0.0, 0.0, k, 0.0, 0.0, 0.0];
-            let mut c_y = [0.0; 6];
-            if let (Some(fastsim), true) = (&self.contact.tangential, normal > 0.0) {
-                let creep_x = -self.vehicle.traction_creepage;
-                let creep_y = -(self.vehicle.yaw_angle_rad + u_wheel[5]);
-                let forces = |n: f64, cy: f64| -> [f64; 3] {
-                    let (ax, by) = hertz.semi_axes_m(n);
-                    let coef = match self.kalker {
-                        Some(c) if ax.is_finite() && by.is_finite() => Ok(c),
-                        _ => crate::contact::kalker::kalker_coefficients(
-                            ax,
-                            by,
-                            self.contact.poisson_ratio,
-                        ),
-                    };
-                    let Ok(coef) = coef else { return [0.0; 3] };
-                    let f = fastsim.forces(
-                        ax,
-                        by,
-                        n,
-                        creep_x,
-                        cy,
-                        0.0,
-                        self.contact.shear_modulus_pa,
-                        coef,
-                        self.contact.friction_coefficient,
-                    );
-                    [f.longitudinal_n, f.lateral_n, f.spin_moment_n_m]
-                };
-                // central differences: relative in N, and in the creepage against the scale
-                // at which FASTSIM saturates (~1e-3)
-                let h_n = 1e-6 * normal;
-                let h_c = 1e-8 + 1e-6 * creep_y.abs();
-                let (fn_hi, fn_lo) = (forces(normal + h_n, creep_y), forces(normal - h_n, creep_y));
-                let (fc_hi, fc_lo) = (forces(normal, creep_y + h_c), forces(normal, creep_y - h_c));
-                for (slot, m) in [0usize, 1, 5].into_iter().zip(0..3) {
-                    c_p[slot] = k * (fn_hi[m] - fn_lo[m]) / (2.0 * h_n);
-                    // the lateral creepage is -(yaw angle + u_theta_z)
-                    c_y[slot] = -(fc_hi[m] - fc_lo[m]) / (2.0 * h_c);
-                }
-            }
+            let (c_p, c_y) = self.contact_law_tangent(normal, k, &u_wheel);
             let att = &wheel.attachment;
             let n_v = att.len();
             let dot6 = |a: &[f64; 6], b: &[f64; 6]| -> f64 { (0..6).map(|c| a[c] * b[c]).sum() };
@@ -468,11 +546,12 @@ impl System {
 
     /// The static tangent at displacements d as one dense matrix (n_dof x n_dof, row-major):
     /// d(accelerations)/d(displacements) at v = 0 in the quasi-static problem, without the
-    /// ground springs' preload.
+    /// ground springs' preload. The modes alone: with R the static solve takes R's tangent
+    /// through its small system (`tangent_residual.rs`), which this leaves out.
     pub fn static_tangent(&self, d: &[f64]) -> Vec<f64> {
         let n = self.n_dof;
         let pts = self.points();
-        let t = self.dense_tangent(&pts, &self.local_tangent(&pts, d, &[]));
+        let t = self.dense_tangent(&pts, &self.local_tangent(&pts, d, &[], false));
         let mut out = vec![0.0; n * n];
         let core_dofs: Vec<usize> = (0..self.rails.count * self.rails.basis.n_modes())
             .chain(self.vehicle_range())

@@ -203,6 +203,11 @@ impl Residual {
         self.rows.len()
     }
 
+    /// The equivalent pads' blocks (each seat against the seats of its band).
+    pub fn blocks(&self) -> &[PadBlock] {
+        &self.blocks
+    }
+
     /// The reach of the head's R: zero at |d| >= this.
     pub fn end_m(&self) -> f64 {
         self.end_m
@@ -345,6 +350,31 @@ impl Residual {
                     *oi += acc;
                 }
                 touch(blk.row);
+            }
+        }
+    }
+
+    /// Add K^T r to `out` over the seats the equivalent pads reach from `r`'s seats:
+    /// out_j += sum_k K_kj^T r_k, the force's work per motion (r . K du). Calls `touch` with
+    /// every seat it writes.
+    pub fn add_transposed_stiffness_times(
+        &self,
+        r: &[(usize, Point6)],
+        out: &mut [Point6],
+        mut touch: impl FnMut(usize),
+    ) {
+        for &(k, ref rk) in r {
+            for &b in &self.rows[k] {
+                let blk = &self.blocks[b];
+                let o = &mut out[blk.col];
+                for (m, om) in o.iter_mut().enumerate() {
+                    let mut acc = 0.0;
+                    for (i, ri) in rk.iter().enumerate() {
+                        acc += blk.stiffness[i][m] * ri;
+                    }
+                    *om += acc;
+                }
+                touch(blk.col);
             }
         }
     }
@@ -631,5 +661,17 @@ mod tests {
         assert_eq!(kr[0][0], 4.0);
         assert_eq!(kr[1][2], 4.0);
         assert_eq!(touched, vec![0, 1]);
+        // K^T r: the blocks (0, 0) and (1, 0) both reach column seat 0; k[0][2] = 1 moves
+        // component 2 by component 0
+        let mut ktr = [[0.0; 6]; 2];
+        let mut touched = vec![];
+        let r = [
+            (0, [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
+            (1, [0.0, 0.0, 3.0, 0.0, 0.0, 0.0]),
+        ];
+        t.add_transposed_stiffness_times(&r, &mut ktr, |k| touched.push(k));
+        assert_eq!(ktr[0], [2.0, 0.0, 1.0 + 6.0, 0.0, 0.0, 0.0]);
+        assert_eq!(ktr[1], [0.0; 6]);
+        assert_eq!(touched, vec![0, 0]);
     }
 }
