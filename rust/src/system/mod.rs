@@ -147,6 +147,9 @@ pub struct System {
     /// The residual flexibility of the truncated rail modes (`with_residual`); None: the
     /// modes alone, the right-hand side as before it existed.
     residual: Option<Residual>,
+    /// With R, per rail: its seats' positions on the ring in [0, L), sorted, with their global
+    /// index (`seats_in_reach`).
+    seats_by_x: Vec<Vec<(f64, usize)>>,
 }
 
 impl System {
@@ -283,6 +286,7 @@ impl System {
             kalker,
             probes: vec![],
             residual: None,
+            seats_by_x: vec![],
         })
     }
 
@@ -324,6 +328,16 @@ impl System {
         }
         self.plan.compile_feet(&self.rails.basis);
         self.residual = Some(table);
+        let length = self.length_m();
+        let mut by_x = vec![vec![]; self.rails.count];
+        for (k, &(i, j)) in self.seat_list.iter().enumerate() {
+            let seat = &self.subs[i].seats[j];
+            by_x[seat.rail].push((seat.x_m.rem_euclid(length), k));
+        }
+        for list in &mut by_x {
+            list.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
+        self.seats_by_x = by_x;
         Ok(self)
     }
 

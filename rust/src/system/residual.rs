@@ -30,6 +30,8 @@ pub struct ResidualScratch {
     pub(super) seat_force: Vec<Point6>,
     /// Per wheel: the seats its head force reaches, with r_wk.
     pub(super) near: Vec<Vec<(usize, Point6)>>,
+    /// The seats that may be within reach of one wheel (`System::seats_in_reach`).
+    window: Vec<usize>,
     /// Per wheel: K_eff r_w over every seat, and the seats it is nonzero at.
     pub(super) kr: Vec<Vec<Point6>>,
     pub(super) kr_seats: Vec<Vec<usize>>,
@@ -51,6 +53,7 @@ impl ResidualScratch {
             du_rate: vec![[0.0; 6]; n_seats],
             seat_force: vec![[0.0; 6]; n_seats],
             near: vec![Vec::with_capacity(n_seats); n_wheels],
+            window: Vec::with_capacity(n_seats),
             kr: vec![vec![[0.0; 6]; n_seats]; n_wheels],
             kr_seats: vec![Vec::with_capacity(n_seats); n_wheels],
             delta0: vec![0.0; n_wheels],
@@ -69,6 +72,30 @@ fn dot6(a: &Point6, b: &Point6) -> f64 {
 }
 
 impl System {
+    /// Into `out`, in their global order: the seats of `rail` whose distance to x on the ring
+    /// may be below `reach` (all that are, and perhaps a few just beyond), from a window of
+    /// the rail's seats sorted along the ring (a binary search for each end).
+    fn seats_in_reach(&self, rail: usize, x: f64, reach: f64, out: &mut Vec<usize>) {
+        out.clear();
+        let sorted = &self.seats_by_x[rail];
+        let length = self.length_m();
+        // the window is wider by far more than the rounding of the positions in [0, L)
+        let half = reach + 1e-9 * length;
+        if 2.0 * half >= length {
+            out.extend(sorted.iter().map(|&(_, k)| k));
+        } else {
+            let x = x.rem_euclid(length);
+            // the window and its images a turn either way, disjoint on [0, L)
+            for shift in [-length, 0.0, length] {
+                let (lo, hi) = (x - half + shift, x + half + shift);
+                let a = sorted.partition_point(|&(p, _)| p < lo);
+                let b = sorted.partition_point(|&(p, _)| p <= hi).max(a);
+                out.extend(sorted[a..b].iter().map(|&(_, k)| k));
+            }
+        }
+        out.sort_unstable();
+    }
+
     /// The pads of every seat and the normal force of every wheel with R: adds the pad forces
     /// to the rail and substructure modal forces and leaves each wheel's normal force and rail
     /// displacement in `scratch.normal` for `wheel_contacts`.
@@ -86,7 +113,6 @@ impl System {
     ) {
         let state = scratch;
         let z_foot = -self.rails.foot_below_axis_m;
-        let n_seats = self.seat_list.len();
         let n_modes = self.rails.basis.n_modes();
         // 1. relative foot motions (the grid seats through the transforms, the others one by
         // one) and the equivalent pads' forces without the contact
@@ -145,12 +171,11 @@ impl System {
                 - (u_wheel[2] - self.wheel_profiles[w].at(rolled));
             let near = &mut state.near[w];
             near.clear();
-            for k in 0..n_seats {
+            // the seats in reach, in their global order (the order of every sum over them)
+            self.seats_in_reach(wheel.rail, x, end, &mut state.window);
+            for &k in &state.window {
                 let (i, j) = self.seat_list[k];
                 let seat = &self.subs[i].seats[j];
-                if seat.rail != wheel.rail {
-                    continue;
-                }
                 let dist = wrap(seat.x_m - x);
                 if dist.abs() < end {
                     near.push((k, table.foot_per_head(dist)));
@@ -401,6 +426,48 @@ pub(super) mod tests {
                         let fa = grid.pad_force(&wa, k, &y);
                         for m in 0..6 {
                             assert!((fa[m] - fb[m]).abs() <= 1e-12 * largest, "{k} {m}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The window of seats in reach holds every seat of the rail that a scan over all seats
+    /// finds within reach, and no other rail's, in the global order: wheels anywhere on the
+    /// ring and just inside a seat's reach, seats on the grid and off it, reaches short and
+    /// longer than half the ring.
+    #[test]
+    fn the_seats_in_reach_hold_those_of_a_full_scan() {
+        let shifted = |j: usize| if j % 4 == 1 { 0.037 } else { 0.0 };
+        for rails in [1, 2] {
+            let s = system(rails, shifted);
+            let table = coupled_table(&s);
+            let s = s.with_residual(table).unwrap();
+            let length = s.length_m();
+            let rail_of = |k: usize| {
+                let (i, j) = s.seat_list[k];
+                (s.subs[i].seats[j].rail, s.subs[i].seats[j].x_m)
+            };
+            let mut xs: Vec<f64> = (0..400).map(|i| length * i as f64 / 400.0).collect();
+            for k in 0..s.n_seats() {
+                let x = rail_of(k).1;
+                xs.extend([x, x + 1.5 * (1.0 - 1e-15), x - 1.5 * (1.0 - 1e-15)]);
+            }
+            let mut out = vec![];
+            for &x in &xs {
+                let x = s.rails.basis.wrap(x);
+                for rail in 0..rails {
+                    for reach in [0.3, 1.5, 0.6 * length] {
+                        s.seats_in_reach(rail, x, reach, &mut out);
+                        assert!(out.windows(2).all(|w| w[0] < w[1]), "{x} {reach}");
+                        assert!(out.iter().all(|&k| rail_of(k).0 == rail));
+                        for k in 0..s.n_seats() {
+                            let (r, xk) = rail_of(k);
+                            let dist = (xk - x + 0.5 * length).rem_euclid(length) - 0.5 * length;
+                            if r == rail && dist.abs() < reach {
+                                assert!(out.contains(&k), "{x} {reach}: seat {k}");
+                            }
                         }
                     }
                 }
