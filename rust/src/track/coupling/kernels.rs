@@ -2,8 +2,11 @@
 //! the ground supports and the substructures' accelerations. Nothing here allocates; the
 //! buffers are the caller's `PlanScratch`.
 
-use super::{Analysis, FastPlan, PlanScratch, RailGrid, RailScratch, Source, Synthesis, Twin};
+use super::{
+    Analysis, FastPlan, GroupBuffers, PlanScratch, RailGrid, RailScratch, Source, Synthesis, Twin,
+};
 use crate::track::ballast::support_force;
+use crate::track::grid_dft::GridBuffers;
 use crate::track::modal::N_AXIS;
 use crate::track::pad::{axis_force, section_point, Point6};
 use rustfft::num_complex::Complex;
@@ -133,6 +136,31 @@ impl Analysis {
 }
 
 impl FastPlan {
+    /// The gather half of a grid pass: every grid rail's signals synthesised from its modal
+    /// coordinates (`modes`: the modes per rail, d and v) into its group's lanes (`terms`
+    /// picks a rail's synthesis and its twin, None skips the rail; `lanes` the group's
+    /// buffer), then each group's batched transform.
+    #[inline]
+    fn synthesise(
+        &self,
+        groups: &mut [GroupBuffers],
+        (n_modes, d, v): (usize, &[f64], &[f64]),
+        terms: impl Fn(&RailGrid) -> Option<(&Synthesis, Option<Twin>, bool)>,
+        lanes: impl Fn(&mut GroupBuffers) -> &mut GridBuffers,
+    ) {
+        for (rail, rg) in self.rails.iter().enumerate() {
+            let Some(rg) = rg else { continue };
+            let Some((synthesis, twin, twin_done)) = terms(rg) else {
+                continue;
+            };
+            let work = &mut lanes(&mut groups[rg.group]).data;
+            synthesis.apply_rail(twin, twin_done, rail, n_modes, d, v, work);
+        }
+        for (g, b) in self.groups.iter().zip(groups.iter_mut()) {
+            g.dft.transform(lanes(b));
+        }
+    }
+
     /// Pad forces of every grid seat: adds to the rail and substructure modal forces
     /// (`n_modes` per rail, substructure coordinates at their places in d, v, force).
     pub fn grid_pads(
@@ -149,15 +177,12 @@ impl FastPlan {
             b.gather.zero();
             b.scatter.zero();
         }
-        for (rail, rg) in self.rails.iter().enumerate() {
-            let Some(rg) = rg else { continue };
-            let work = &mut scratch.groups[rg.group].gather.data;
-            rg.synthesis
-                .apply_rail(rg.twin, rg.twin_done, rail, n_modes, d, v, work);
-        }
-        for (g, b) in self.groups.iter().zip(&mut scratch.groups) {
-            g.dft.transform(&mut b.gather);
-        }
+        self.synthesise(
+            &mut scratch.groups,
+            (n_modes, d, v),
+            |rg| Some((&rg.synthesis, rg.twin, rg.twin_done)),
+            |b| &mut b.gather,
+        );
         // 2. the slots: u_s, w, F = g - w on the substructures, h = -T^T F for the rail
         for (rail, rg) in self.rails.iter().enumerate() {
             let Some(rg) = rg else { continue };
@@ -337,18 +362,16 @@ impl FastPlan {
         for b in &mut scratch.groups {
             b.foot_gather.zero();
         }
-        for (rail, rg) in self.rails.iter().enumerate() {
-            let Some(feet) = rg.as_ref().and_then(|rg| rg.feet.as_ref()) else {
-                continue;
-            };
-            let group = rg.as_ref().expect("grid rail").group;
-            let work = &mut scratch.groups[group].foot_gather.data;
-            feet.synthesis
-                .apply_rail(feet.twin, feet.twin_done, rail, n_modes, d, v, work);
-        }
-        for (g, b) in self.groups.iter().zip(&mut scratch.groups) {
-            g.dft.transform(&mut b.foot_gather);
-        }
+        self.synthesise(
+            &mut scratch.groups,
+            (n_modes, d, v),
+            |rg| {
+                rg.feet
+                    .as_ref()
+                    .map(|f| (&f.synthesis, f.twin, f.twin_done))
+            },
+            |b| &mut b.foot_gather,
+        );
         for (rail, rg) in self.rails.iter().enumerate() {
             let Some(rg) = rg else { continue };
             let Some(feet) = &rg.feet else { continue };
