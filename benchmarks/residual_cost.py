@@ -2,6 +2,7 @@
 
     python benchmarks/residual_cost.py                # 2 alternating repetitions of each
     python benchmarks/residual_cost.py --repeats 3
+    python benchmarks/residual_cost.py --against DIR  # also paper + R on another tree
 
 The main job, `railcyc run CASE --out DIR --no-progress` (two laps of the wheelset at 40 m/s
 over 60 bays, the summary, the series and the figure), on `preset = "paper"` and on the same
@@ -10,7 +11,10 @@ the two cases alternating so that both see the same load. Reported per case: the
 largest CPU time (user + system) and wall time over the repetitions, and the peak resident
 memory. Then one evaluation of the right-hand side of each case at its static start
 (`Simulation.rhs_seconds`, the least of 5 means of 200 evaluations, each case in a fresh
-process, alternating). Benchmarks are not tests: nothing here fails on a slow machine.
+process, alternating). With `--against DIR` (a tree with its kernel built into
+`DIR/python/railcyc`, e.g. `git archive` of an earlier commit) that tree's paper + R joins the
+alternation as a third case, so that a change to the kernel is timed against what it replaces
+under the same load. Benchmarks are not tests: nothing here fails on a slow machine.
 """
 
 from __future__ import annotations
@@ -31,7 +35,7 @@ CASES = {
 }
 
 
-def _run(case_text: str, folder: Path) -> dict:
+def _run(case_text: str, folder: Path, root: Path = ROOT) -> dict:
     case = folder / "case.toml"
     case.write_text(case_text)
     out = folder / "out"
@@ -47,7 +51,7 @@ def _run(case_text: str, folder: Path) -> dict:
         str(out),
         "--no-progress",
     ]
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "python")}
+    env = {**os.environ, "PYTHONPATH": str(root / "python")}
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
 
     def field(name: str) -> str:
@@ -77,8 +81,8 @@ print(min(sim.rhs_seconds(200) for _ in range(5)))
 """
 
 
-def _rhs_seconds(case_text: str) -> float:
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "python")}
+def _rhs_seconds(case_text: str, root: Path = ROOT) -> float:
+    env = {**os.environ, "PYTHONPATH": str(root / "python")}
     cmd = [sys.executable, "-c", _RHS, case_text]
     done = subprocess.run(cmd, capture_output=True, text=True, env=env, check=True)
     return float(done.stdout.split()[-1])
@@ -87,14 +91,18 @@ def _rhs_seconds(case_text: str) -> float:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--against", type=Path, help="another tree, for its paper + R")
     args = parser.parse_args(argv)
-    results: dict = {name: [] for name in CASES}
+    cases = {name: (text, ROOT) for name, text in CASES.items()}
+    if args.against is not None:
+        cases[f"paper + R ({args.against})"] = (CASES["paper + R"], args.against.resolve())
+    results: dict = {name: [] for name in cases}
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.repeats):
-            for name, text in CASES.items():
-                folder = Path(tmp) / f"{i}-{name.replace(' ', '').replace('+', 'R')}"
+            for k, (name, (text, root)) in enumerate(cases.items()):
+                folder = Path(tmp) / f"{i}-{k}"
                 folder.mkdir()
-                results[name].append(_run(text, folder))
+                results[name].append(_run(text, folder, root))
                 print(name, results[name][-1], flush=True)
     print(f"load average at the end: {os.getloadavg()}")
     print()
@@ -113,14 +121,18 @@ def main(argv=None) -> int:
     )
     print()
     print(f"least CPU, paper + R over paper: {with_r / base:.2f}; peak RSS: {rss_ratio:.2f}")
-    rhs: dict = {name: [] for name in CASES}
+    for name in list(cases)[2:]:
+        other = min(r["cpu_s"] for r in results[name])
+        print(f"least CPU, {name} over paper: {other / base:.2f}")
+    rhs: dict = {name: [] for name in cases}
     for _ in range(args.repeats):
-        for name, text in CASES.items():
-            rhs[name].append(_rhs_seconds(text))
+        for name, (text, root) in cases.items():
+            rhs[name].append(_rhs_seconds(text, root))
     print()
     for name, times in rhs.items():
         print(f"one right-hand side, {name}: {1e6 * min(times):.1f} us")
-    print(f"paper + R over paper: {min(rhs['paper + R']) / min(rhs['paper']):.2f}")
+    for name in list(cases)[1:]:
+        print(f"{name} over paper: {min(rhs[name]) / min(rhs['paper']):.2f}")
     return 0
 
 
