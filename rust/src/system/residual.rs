@@ -29,14 +29,16 @@ pub struct ResidualScratch {
     /// The pad force on the sleeper at every seat (this workspace's last evaluation).
     pub(super) seat_force: Vec<Point6>,
     /// Per wheel: the seats its head force reaches, with r_wk.
-    near: Vec<Vec<(usize, Point6)>>,
+    pub(super) near: Vec<Vec<(usize, Point6)>>,
+    /// The seats that may be within reach of one wheel (`System::seats_in_reach`).
+    window: Vec<usize>,
     /// Per wheel: K_eff r_w over every seat, and the seats it is nonzero at.
-    kr: Vec<Vec<Point6>>,
-    kr_seats: Vec<Vec<usize>>,
+    pub(super) kr: Vec<Vec<Point6>>,
+    pub(super) kr_seats: Vec<Vec<usize>>,
     delta0: Vec<f64>,
     delta1: Vec<f64>,
-    compliance: Vec<f64>,
-    delta: Vec<f64>,
+    pub(super) compliance: Vec<f64>,
+    pub(super) delta: Vec<f64>,
     work: Vec<f64>,
     /// Per wheel: (its normal force, its rail's total vertical displacement at the contact).
     pub(super) normal: Vec<(f64, f64)>,
@@ -51,6 +53,7 @@ impl ResidualScratch {
             du_rate: vec![[0.0; 6]; n_seats],
             seat_force: vec![[0.0; 6]; n_seats],
             near: vec![Vec::with_capacity(n_seats); n_wheels],
+            window: Vec::with_capacity(n_seats),
             kr: vec![vec![[0.0; 6]; n_seats]; n_wheels],
             kr_seats: vec![Vec::with_capacity(n_seats); n_wheels],
             delta0: vec![0.0; n_wheels],
@@ -69,6 +72,30 @@ fn dot6(a: &Point6, b: &Point6) -> f64 {
 }
 
 impl System {
+    /// Into `out`, in their global order: the seats of `rail` whose distance to x on the ring
+    /// may be below `reach` (all that are, and perhaps a few just beyond), from a window of
+    /// the rail's seats sorted along the ring (a binary search for each end).
+    fn seats_in_reach(&self, rail: usize, x: f64, reach: f64, out: &mut Vec<usize>) {
+        out.clear();
+        let sorted = &self.seats_by_x[rail];
+        let length = self.length_m();
+        // the window is wider by far more than the rounding of the positions in [0, L)
+        let half = reach + 1e-9 * length;
+        if 2.0 * half >= length {
+            out.extend(sorted.iter().map(|&(_, k)| k));
+        } else {
+            let x = x.rem_euclid(length);
+            // the window and its images a turn either way, disjoint on [0, L)
+            for shift in [-length, 0.0, length] {
+                let (lo, hi) = (x - half + shift, x + half + shift);
+                let a = sorted.partition_point(|&(p, _)| p < lo);
+                let b = sorted.partition_point(|&(p, _)| p <= hi).max(a);
+                out.extend(sorted[a..b].iter().map(|&(_, k)| k));
+            }
+        }
+        out.sort_unstable();
+    }
+
     /// The pads of every seat and the normal force of every wheel with R: adds the pad forces
     /// to the rail and substructure modal forces and leaves each wheel's normal force and rail
     /// displacement in `scratch.normal` for `wheel_contacts`.
@@ -86,7 +113,6 @@ impl System {
     ) {
         let state = scratch;
         let z_foot = -self.rails.foot_below_axis_m;
-        let n_seats = self.seat_list.len();
         let n_modes = self.rails.basis.n_modes();
         // 1. relative foot motions (the grid seats through the transforms, the others one by
         // one) and the equivalent pads' forces without the contact
@@ -145,12 +171,11 @@ impl System {
                 - (u_wheel[2] - self.wheel_profiles[w].at(rolled));
             let near = &mut state.near[w];
             near.clear();
-            for k in 0..n_seats {
+            // the seats in reach, in their global order (the order of every sum over them)
+            self.seats_in_reach(wheel.rail, x, end, &mut state.window);
+            for &k in &state.window {
                 let (i, j) = self.seat_list[k];
                 let seat = &self.subs[i].seats[j];
-                if seat.rail != wheel.rail {
-                    continue;
-                }
                 let dist = wrap(seat.x_m - x);
                 if dist.abs() < end {
                     near.push((k, table.foot_per_head(dist)));
@@ -230,7 +255,7 @@ impl System {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::system::tests::{state, system};
     use crate::track::residual::PadBlock;
@@ -239,7 +264,7 @@ mod tests {
     /// motion `r` at every seat in reach per unit head force, the head's own `c`; and the
     /// system's own pad at every seat, alone (R between the feet taken as zero, so the
     /// equivalent pads are the pads themselves).
-    fn constant_table(s: &System, end_m: f64, r: Point6, c: f64) -> Residual {
+    pub(in crate::system) fn constant_table(s: &System, end_m: f64, r: Point6, c: f64) -> Residual {
         let n = 41;
         let d: Vec<f64> = (0..n)
             .map(|i| -end_m + 2.0 * end_m * i as f64 / (n - 1) as f64)
@@ -306,7 +331,7 @@ mod tests {
 
     /// A table that couples every seat to the seats of its rail within 1.3 m (two bays) by
     /// full blocks, and a head whose R reaches the seats within 1.5 m with every component.
-    fn coupled_table(s: &System) -> Residual {
+    pub(in crate::system) fn coupled_table(s: &System) -> Residual {
         let (n, end) = (61, 1.5);
         let d: Vec<f64> = (0..n)
             .map(|i| -end + 2.0 * end * i as f64 / (n - 1) as f64)
@@ -401,6 +426,48 @@ mod tests {
                         let fa = grid.pad_force(&wa, k, &y);
                         for m in 0..6 {
                             assert!((fa[m] - fb[m]).abs() <= 1e-12 * largest, "{k} {m}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The window of seats in reach holds every seat of the rail that a scan over all seats
+    /// finds within reach, and no other rail's, in the global order: wheels anywhere on the
+    /// ring and just inside a seat's reach, seats on the grid and off it, reaches short and
+    /// longer than half the ring.
+    #[test]
+    fn the_seats_in_reach_hold_those_of_a_full_scan() {
+        let shifted = |j: usize| if j % 4 == 1 { 0.037 } else { 0.0 };
+        for rails in [1, 2] {
+            let s = system(rails, shifted);
+            let table = coupled_table(&s);
+            let s = s.with_residual(table).unwrap();
+            let length = s.length_m();
+            let rail_of = |k: usize| {
+                let (i, j) = s.seat_list[k];
+                (s.subs[i].seats[j].rail, s.subs[i].seats[j].x_m)
+            };
+            let mut xs: Vec<f64> = (0..400).map(|i| length * i as f64 / 400.0).collect();
+            for k in 0..s.n_seats() {
+                let x = rail_of(k).1;
+                xs.extend([x, x + 1.5 * (1.0 - 1e-15), x - 1.5 * (1.0 - 1e-15)]);
+            }
+            let mut out = vec![];
+            for &x in &xs {
+                let x = s.rails.basis.wrap(x);
+                for rail in 0..rails {
+                    for reach in [0.3, 1.5, 0.6 * length] {
+                        s.seats_in_reach(rail, x, reach, &mut out);
+                        assert!(out.windows(2).all(|w| w[0] < w[1]), "{x} {reach}");
+                        assert!(out.iter().all(|&k| rail_of(k).0 == rail));
+                        for k in 0..s.n_seats() {
+                            let (r, xk) = rail_of(k);
+                            let dist = (xk - x + 0.5 * length).rem_euclid(length) - 0.5 * length;
+                            if r == rail && dist.abs() < reach {
+                                assert!(out.contains(&k), "{x} {reach}: seat {k}");
+                            }
                         }
                     }
                 }
