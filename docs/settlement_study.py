@@ -304,7 +304,8 @@ def render_blocks(output: dict) -> dict:
     if run:
         cost += (
             f"\n\nMeasured {run['date']} on {run['machine']} (load average "
-            f"{run['load_average']:g} at the end; the runs in three processes side by side)."
+            f"{run['load_average']:g} at the end; the runs in {len(GROUPS)} processes side by "
+            "side)."
         )
     base = f"{BASE_M_PER_S:g}"
     one, fine, euler, adaptive = (
