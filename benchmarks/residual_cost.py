@@ -5,9 +5,10 @@
     python benchmarks/residual_cost.py --against DIR  # also paper + R on another tree
 
 The main job, `railcyc run CASE --out DIR --no-progress` (two laps of the wheelset at 40 m/s
-over 60 bays, the summary, the series and the figure), on `preset = "paper"` and on the same
-with `rail.residual_flexibility = true`, each in a fresh process under `/usr/bin/time -v`,
-the two cases alternating so that both see the same load. Reported per case: the least and the
+over 60 bays, the summary, the series and the figure), on `preset = "paper"`, on the default
+(`standard`: an empty case) and on the paper preset with `rail.residual_flexibility = true`,
+each in a fresh process under `/usr/bin/time -v`, the cases alternating so that all see the
+same load. Reported per case: the least and the
 largest CPU time (user + system) and wall time over the repetitions, and the peak resident
 memory. Then one evaluation of the right-hand side of each case at its static start
 (`Simulation.rhs_seconds`, the least of 5 means of 200 evaluations, each case in a fresh
@@ -31,6 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 CASES = {
     "paper": 'preset = "paper"\n',
+    "standard (the default)": "",
     "paper + R": 'preset = "paper"\n\n[rail]\nresidual_flexibility = true\n',
 }
 
@@ -115,15 +117,14 @@ def main(argv=None) -> int:
         span = f"{cpu[0]:.1f} - {cpu[-1]:.1f} | {wall[0]:.1f} - {wall[-1]:.1f}"
         print(f"| {name} | {span} | {rss:.0f} |")
     base = min(r["cpu_s"] for r in results["paper"])
-    with_r = min(r["cpu_s"] for r in results["paper + R"])
-    rss_ratio = max(r["rss_mb"] for r in results["paper + R"]) / max(
-        r["rss_mb"] for r in results["paper"]
-    )
+    base_rss = max(r["rss_mb"] for r in results["paper"])
     print()
-    print(f"least CPU, paper + R over paper: {with_r / base:.2f}; peak RSS: {rss_ratio:.2f}")
-    for name in list(cases)[2:]:
-        other = min(r["cpu_s"] for r in results[name])
-        print(f"least CPU, {name} over paper: {other / base:.2f}")
+    for name, runs in results.items():
+        if name == "paper":
+            continue
+        cpu = min(r["cpu_s"] for r in runs) / base
+        rss = max(r["rss_mb"] for r in runs) / base_rss
+        print(f"least CPU, {name} over paper: {cpu:.2f}; peak RSS: {rss:.2f}")
     rhs: dict = {name: [] for name in cases}
     for _ in range(args.repeats):
         for name, (text, root) in cases.items():
@@ -131,8 +132,9 @@ def main(argv=None) -> int:
     print()
     for name, times in rhs.items():
         print(f"one right-hand side, {name}: {1e6 * min(times):.1f} us")
-    for name in list(cases)[1:]:
-        print(f"{name} over paper: {min(rhs[name]) / min(rhs['paper']):.2f}")
+    for name, times in rhs.items():
+        if name != "paper":
+            print(f"{name} over paper: {min(times) / min(rhs['paper']):.2f}")
     return 0
 
 
