@@ -49,9 +49,12 @@ def test_grid_runs_in_parallel_and_failures_are_isolated(tmp_path):
     table = read_results(tmp_path / "out")
     assert len(table) == 4 and json.loads(table[0]["run.speed_m_per_s"]) == 20.0
     done = [r for r in table if r["status"] == "done"]
-    # each wheel carries the half-track's 100 kN: the mean force of a smooth run is the load
+    # each wheel carries the half-track's 100 kN: the mean force of a smooth run is the load, to
+    # the sleeper-passing swing's share over the run's 1 and 2 bays from the start (with the
+    # default's R the swing is resolved, -3.7 % to +2.5 % of the load at 40 m/s, and the mean
+    # is within 0.16 %, measured); a wheel's weight left out would be 7 %
     for r in done:
-        assert float(r["normal_force_n_whole_run_mean"]) == pytest.approx(1e5, rel=1e-3)
+        assert float(r["normal_force_n_whole_run_mean"]) == pytest.approx(1e5, rel=3e-3)
     # run again: done cases are skipped, failed ones are tried again
     rows = run_sweep(sweep, tmp_path / "out", workers=1, progress=False)
     assert [r["status"] for r in rows].count("done (earlier)") == 2

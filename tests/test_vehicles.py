@@ -31,10 +31,9 @@ def test_static_wheel_loads_add_up_to_the_axle_load(model, wheels):
     assert loads.size == wheels
     axles = 2 if model == "bogie" else 1
     # docs/model.md section 6: weights plus the make-up load give exactly the axle load per axle,
-    # to the static start's convergence: with R (the standard preset) its Newton tangent misses
-    # R, it converges linearly and stops at a residual of up to 2e-7 of the load (measured
-    # 1.8e-7 with the bogie; docs/residual-flexibility.md, "What is open"), so 1e-6; a wrong
-    # weight or make-up load would be off by percent
+    # to the static start's convergence. With R (the standard preset) the bogie's four wheels
+    # end 1.8e-7 of the load off (measured; the wheel and the wheelset within 1e-12), so 1e-6;
+    # a wrong weight or make-up load would be off by percent
     assert loads.sum() == pytest.approx(2.0e5 * axles, rel=1e-6)
 
 
