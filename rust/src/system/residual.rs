@@ -32,6 +32,9 @@ pub struct ResidualScratch {
     pub(super) near: Vec<Vec<(usize, Point6)>>,
     /// The seats that may be within reach of one wheel (`System::seats_in_reach`).
     window: Vec<usize>,
+    /// Per wheel: its position on the ring when `near`, `kr` and `compliance` were last
+    /// computed (NaN before the first evaluation).
+    positions: Vec<f64>,
     /// Per wheel: K_eff r_w over every seat, and the seats it is nonzero at.
     pub(super) kr: Vec<Vec<Point6>>,
     pub(super) kr_seats: Vec<Vec<usize>>,
@@ -54,6 +57,7 @@ impl ResidualScratch {
             seat_force: vec![[0.0; 6]; n_seats],
             near: vec![Vec::with_capacity(n_seats); n_wheels],
             window: Vec::with_capacity(n_seats),
+            positions: vec![f64::NAN; n_wheels],
             kr: vec![vec![[0.0; 6]; n_seats]; n_wheels],
             kr_seats: vec![Vec::with_capacity(n_seats); n_wheels],
             delta0: vec![0.0; n_wheels],
@@ -158,6 +162,11 @@ impl System {
             x
         };
         let speed = self.speed_m_per_s;
+        // the wheels' reach over the seats, K_eff r and the compliance depend on the wheels'
+        // places alone: kept where every wheel stands where it stood at the last evaluation
+        // (RK4's two middle stages, the static solves), the same numbers without the work
+        let placed = (0..n_w)
+            .all(|w| state.positions[w] == self.rails.basis.wrap(self.wheel_position(w, t)));
         for w in 0..n_w {
             let wheel = &self.vehicle.wheels[w];
             let x_unwrapped = self.wheel_position(w, t);
@@ -169,37 +178,40 @@ impl System {
             let rolled = speed * t * (1.0 + self.vehicle.traction_creepage);
             let delta0 = (u_rail_z + self.rail_profiles[wheel.rail].at(x_unwrapped))
                 - (u_wheel[2] - self.wheel_profiles[w].at(rolled));
-            let near = &mut state.near[w];
-            near.clear();
-            // the seats in reach, in their global order (the order of every sum over them)
-            self.seats_in_reach(wheel.rail, x, end, &mut state.window);
-            for &k in &state.window {
-                let (i, j) = self.seat_list[k];
-                let seat = &self.subs[i].seats[j];
-                let dist = wrap(seat.x_m - x);
-                if dist.abs() < end {
-                    near.push((k, table.foot_per_head(dist)));
+            if !placed {
+                let near = &mut state.near[w];
+                near.clear();
+                // the seats in reach, in their global order (the order of every sum over them)
+                self.seats_in_reach(wheel.rail, x, end, &mut state.window);
+                for &k in &state.window {
+                    let (i, j) = self.seat_list[k];
+                    let seat = &self.subs[i].seats[j];
+                    let dist = wrap(seat.x_m - x);
+                    if dist.abs() < end {
+                        near.push((k, table.foot_per_head(dist)));
+                    }
                 }
+                for &k in &state.kr_seats[w] {
+                    state.kr[w][k] = [0.0; 6];
+                }
+                state.kr_seats[w].clear();
+                let (kr, seats) = (&mut state.kr[w], &mut state.kr_seats[w]);
+                table.add_stiffness_times(near, kr, |k| seats.push(k));
+                seats.sort_unstable();
+                seats.dedup();
+                state.positions[w] = x;
             }
             state.delta0[w] = delta0;
             state.delta1[w] = delta0
-                - near
+                - state.near[w]
                     .iter()
                     .map(|(k, r)| dot6(r, &state.seat_force[*k]))
                     .sum::<f64>();
-            for &k in &state.kr_seats[w] {
-                state.kr[w][k] = [0.0; 6];
-            }
-            state.kr_seats[w].clear();
-            let (kr, seats) = (&mut state.kr[w], &mut state.kr_seats[w]);
-            table.add_stiffness_times(near, kr, |k| seats.push(k));
-            seats.sort_unstable();
-            seats.dedup();
             // the rail's vertical displacement from the modes (the R part follows the solve)
             state.normal[w] = (0.0, u_rail_z);
         }
         // 3. the wheels' compliance and the implicit Hertz law
-        for a in 0..n_w {
+        for a in (0..n_w).filter(|_| !placed) {
             for b in 0..n_w {
                 let (ra, rb) = (self.vehicle.wheels[a].rail, self.vehicle.wheels[b].rail);
                 let mut c = 0.0;
@@ -470,6 +482,32 @@ pub(super) mod tests {
                             }
                         }
                     }
+                }
+            }
+        }
+    }
+
+    /// An evaluation whose wheels stand where they stood at the last one (the same t) keeps
+    /// their reach over the seats: the same numbers to the bit as in a fresh workspace, at the
+    /// same t and then at another.
+    #[test]
+    fn the_wheels_reach_kept_at_the_same_places_gives_the_same_numbers() {
+        for rails in [1, 2] {
+            let s = system(rails, |_| 0.0);
+            let table = coupled_table(&s);
+            let s = s.with_residual(table).unwrap();
+            let n = s.n_dof();
+            let mut kept = s.workspace();
+            for (seed, t) in [(0.3, 0.0123), (1.7, 0.0123), (-2.2, 0.0123), (0.9, 0.5)] {
+                let y = state(&s, seed);
+                let (mut a, mut b) = (vec![0.0; 2 * n], vec![0.0; 2 * n]);
+                s.evaluate(&mut kept, t, &y, &mut a);
+                let mut fresh = s.workspace();
+                s.evaluate(&mut fresh, t, &y, &mut b);
+                assert_eq!(a, b, "rails={rails} seed={seed}");
+                for (ca, cb) in kept.contacts().iter().zip(fresh.contacts()) {
+                    assert_eq!(ca.normal_force_n, cb.normal_force_n);
+                    assert_eq!(ca.rail_displacement_m, cb.rail_displacement_m);
                 }
             }
         }
