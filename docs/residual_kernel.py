@@ -15,6 +15,10 @@ measurements of docs/residual-flexibility.md, "In the kernel".
    20 bays at 40 m/s, from 0.03 s to 0.1 s, against the standard preset with and without R.
 5. The cost per simulated second: the paper's modes + R against the paper's modes alone and the
    standard preset, alternating runs of the same case.
+
+In 2-4 "the standard preset" is its modes-only content before R
+(``railcyc.studies.convergence.modes_only_standard``: every mode below 20 kHz, 4 kHz laterally),
+the reference those tables were measured against; the preset itself is now that of 6.
 6. ``references``: the references of the standard preset's accuracy bars, computed once and
    stored in tests/data/standard_references.json (about a minute): every bar case of
    ``railcyc.studies.convergence.BAR_CASES`` with every mode below 40 kHz (no R) and with four
@@ -45,6 +49,10 @@ from railcyc.studies.convergence import (
     REFERENCE_MODELS,
     hanging_sleeper_extremes,
     highest_harmonics,
+    mean_creep_forces,
+    merge_tables,
+    modes_only_standard,
+    sleeper_passing_harmonics,
     standard_bars,
 )
 
@@ -97,7 +105,7 @@ def impact_table() -> None:
         ("1 rail, 60 bays", {"rails": 1, "bays": 60}),
         ("2 rails, 20 bays", {"rails": 2, "bays": 20}),
     ):
-        standard = {"preset": "standard", "track": track}
+        standard = modes_only_standard({"track": track})
         n = highest_harmonics(standard)
         rows = [
             ("paper's modes", {"preset": "paper", "track": track}),
@@ -125,21 +133,11 @@ def impact_table() -> None:
 
 def _sleeper_passing(user: dict, speed_m_per_s: float = 18.0) -> tuple:
     """Amplitudes (N) of the contact force's harmonics k = 1..8 of the bay over 11 whole bays
-    from 3 m of travel, and the force's range over them (N)."""
-    user = {
-        **user,
-        "track": {"rails": 1, "bays": 40},
-        "run": {"speed_m_per_s": speed_m_per_s, "record_every": 1, "start_position_m": 0.0},
-    }
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        sim = Simulation(resolve_case(user))
-    out = sim.run(10.0 / speed_m_per_s)
-    x = out["time_s"] * speed_m_per_s
-    sel = (x >= 3.0) & (x < 3.0 + 11 * BAY_M)
-    xs, force = x[sel], out["normal_force_n"][sel, 0]
-    amps = [2.0 * abs(np.mean(force * np.exp(-2j * np.pi * k * xs / BAY_M))) for k in range(1, 9)]
-    return amps, float(force.max() - force.min())
+    from 3 m of travel, and the force's range over them (N), on 40 bays of one rail."""
+    run = {"speed_m_per_s": speed_m_per_s, "record_every": 1, "start_position_m": 0.0}
+    return sleeper_passing_harmonics(
+        merge_tables(user, {"track": {"rails": 1, "bays": 40}, "run": run})
+    )
 
 
 def harmonics_table() -> None:
@@ -149,9 +147,9 @@ def harmonics_table() -> None:
     rows = {
         "paper's modes": {"preset": "paper"},
         "paper's modes + R": {"preset": "paper", "rail": {"residual_flexibility": True}},
-        "standard (modes alone)": {"preset": "standard"},
-        "standard + R": {"preset": "standard", "rail": {"residual_flexibility": True}},
-        "modes below 40 kHz": {"preset": "standard", "rail": {"max_frequency_hz": 40000.0}},
+        "standard (modes alone)": modes_only_standard({}),
+        "standard + R": modes_only_standard({"rail": {"residual_flexibility": True}}),
+        "modes below 40 kHz": modes_only_standard({"rail": {"max_frequency_hz": 40000.0}}),
     }
     print("| model | " + " | ".join(f"k={k}" for k in range(1, 9)) + " | range |")
     print("|---|" + "---|" * 9)
@@ -163,18 +161,9 @@ def harmonics_table() -> None:
 
 
 def _mean_creep_forces(user: dict, vehicle: dict) -> tuple:
-    user = {
-        **user,
-        "track": {"rails": 2, "bays": 20},
-        "vehicle": vehicle,
-        "run": {"speed_m_per_s": 40.0, "record_every": 5},
-    }
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        sim = Simulation(resolve_case(user))
-    out = sim.run(0.1)
-    sel = out["time_s"] > 0.03
-    return tuple(float(out[c][sel, 0].mean()) for c in ("longitudinal_force_n", "lateral_force_n"))
+    run = {"speed_m_per_s": 40.0, "record_every": 5}
+    over = {"track": {"rails": 2, "bays": 20}, "vehicle": vehicle, "run": run}
+    return mean_creep_forces(merge_tables(user, over))
 
 
 def tangential_table() -> None:
@@ -187,8 +176,8 @@ def tangential_table() -> None:
             "preset": "paper",
             "rail": {**paper, "residual_flexibility": True},
         },
-        "standard (modes alone)": {"preset": "standard"},
-        "standard + R": {"preset": "standard", "rail": {"residual_flexibility": True}},
+        "standard (modes alone)": modes_only_standard({}),
+        "standard + R": modes_only_standard({"rail": {"residual_flexibility": True}}),
     }
     print("| model | yawed: lateral | driven: longitudinal |")
     print("|---|---|---|")

@@ -1,8 +1,8 @@
 """Convergence of the modes-only content the default preset had before the residual flexibility
 R (every rail mode below 20 kHz, laterally below 4 kHz, no R, a step of 1.8e-5 s), the tables of
 docs/validation.md, "Convergence of the standard preset". Every case here is the standard preset
-with that content (``_before_r``) unless it names its own; the standard preset's bars with R are
-docs/residual_kernel.py's.
+with that content (``modes_only_standard``) unless it names its own; the standard preset's bars
+with R are docs/residual_kernel.py's.
 
     python docs/standard_convergence.py            # about 15 minutes on 2 cores
     python docs/standard_convergence.py creep      # table 1's two-rail rows and table 3 (10 min)
@@ -33,42 +33,26 @@ from railcyc import case as _case
 from railcyc.model import build_model
 from railcyc.model.modal import rail_modal_basis
 from railcyc.studies import convergence as _convergence
-from railcyc.studies.convergence import modal_head_responses
+from railcyc.studies.convergence import modal_head_responses, modes_only_standard
 from railcyc.studies.references import fe_head_response, section_matrix
 
 BAY_M = 0.6
 
 
-def _before_r(user: dict) -> dict:
-    """``user`` on the standard preset's modes-only content before R: every mode below 20 kHz
-    (laterally below 4 kHz) unless the case gives counts or a cut-off of its own, no R, and the
-    step of 1.8e-5 s those modes allowed (shortened where stability demands); a ``paper`` case
-    is left as it is."""
-    if user.get("preset", "standard") == "paper":
-        return user
-    rail = dict(user.get("rail", {}))
-    if not any(k.startswith("modes_") for k in rail) and "max_frequency_hz" not in rail:
-        rail["max_frequency_hz"] = 20000.0
-        rail.setdefault("max_frequency_lateral_hz", 4000.0)
-    rail.setdefault("residual_flexibility", False)
-    run = {"time_step_s": 1.8e-5, "time_step_auto": True, "record_every": 5, **user.get("run", {})}
-    return {**user, "rail": rail, "run": run}
-
-
 def resolve_case(user: dict) -> dict:
-    return _case.resolve_case(_before_r(user))
+    return _case.resolve_case(modes_only_standard(user))
 
 
 def hanging_sleeper_extremes(user: dict) -> tuple:
-    return _convergence.hanging_sleeper_extremes(_before_r(user))
+    return _convergence.hanging_sleeper_extremes(modes_only_standard(user))
 
 
 def hanging_sleeper_window(user: dict) -> tuple:
-    return _convergence.hanging_sleeper_window(_before_r(user))
+    return _convergence.hanging_sleeper_window(modes_only_standard(user))
 
 
 def highest_harmonics(user: dict) -> dict:
-    return _convergence.highest_harmonics(_before_r(user))
+    return _convergence.highest_harmonics(modes_only_standard(user))
 
 
 def impact_table(tracks=((1, 60), (2, 20))) -> None:

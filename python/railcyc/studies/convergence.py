@@ -25,7 +25,9 @@ __all__ = [
     "hanging_sleeper_window",
     "highest_harmonics",
     "mean_creep_forces",
+    "merge_tables",
     "modal_head_responses",
+    "modes_only_standard",
     "reference_keys",
     "sleeper_passing_harmonics",
     "standard_bars",
@@ -118,7 +120,23 @@ POINT_PAD_CASE: dict = {
 }
 
 
-def _merged(user: dict, over: dict) -> dict:
+def modes_only_standard(user: dict) -> dict:
+    """``user`` on the standard preset's modes-only content before R (docs/validation.md,
+    "Convergence of the standard preset"): every mode below 20 kHz (laterally below 4 kHz)
+    unless the case gives counts or a cut-off of its own, no R, and the step of 1.8e-5 s those
+    modes allowed (shortened where stability demands); a ``paper`` case is left as it is."""
+    if user.get("preset", "standard") == "paper":
+        return user
+    rail = dict(user.get("rail", {}))
+    if not any(k.startswith("modes_") for k in rail) and "max_frequency_hz" not in rail:
+        rail["max_frequency_hz"] = 20000.0
+        rail.setdefault("max_frequency_lateral_hz", 4000.0)
+    rail.setdefault("residual_flexibility", False)
+    run = {"time_step_s": 1.8e-5, "time_step_auto": True, "record_every": 5, **user.get("run", {})}
+    return {**user, "rail": rail, "run": run}
+
+
+def merge_tables(user: dict, over: dict) -> dict:
     """``user`` with the tables of ``over`` merged key by key over its own."""
     out = {k: dict(v) if isinstance(v, dict) else v for k, v in user.items()}
     for table, values in over.items():
@@ -171,8 +189,8 @@ BAR_CASES: dict[str, dict] = {
         "run": {"record_every": 1},
     },
     "sleeper_passing": POINT_PAD_CASE,
-    "yawed": _merged(_TANGENTIAL, {"vehicle": {"yaw_angle_rad": 2e-3}}),
-    "driven": _merged(_TANGENTIAL, {"vehicle": {"traction_creepage": 2e-3}}),
+    "yawed": merge_tables(_TANGENTIAL, {"vehicle": {"yaw_angle_rad": 2e-3}}),
+    "driven": merge_tables(_TANGENTIAL, {"vehicle": {"traction_creepage": 2e-3}}),
 }
 
 
@@ -209,7 +227,7 @@ def standard_bars(reference: Optional[str] = None, only: Optional[Sequence[str]]
     for name, case in BAR_CASES.items():
         if only is not None and name not in only:
             continue
-        user = case if reference is None else _merged(case, reference_keys(reference, case))
+        user = case if reference is None else merge_tables(case, reference_keys(reference, case))
         if name == "impact_2_rails_yawed":
             window = hanging_sleeper_window(user)[0]
             out[name] = {c: list(window[c]) for c in ("normal_force_n", "lateral_force_n")}
