@@ -8,8 +8,8 @@
 //! are compiled into a `FastPlan` there, so the fields stay private and nothing can change
 //! them afterwards. An evaluation reads the system (`&self`) and writes only into a
 //! `Workspace` (`workspace.rs`), which also holds the contact states it found. The static
-//! solution is in `tangent.rs` (the tangent's blocks) and `statics.rs` (their factorisation,
-//! the solves and Newton's method).
+//! solution is in `tangent.rs` (the tangent's blocks; with R `tangent_residual.rs`) and
+//! `statics.rs` (their factorisation, the solves and Newton's method).
 
 use crate::contact::fastsim::{ElementSink, Fastsim, TangentialForces};
 use crate::contact::hertz::HertzLaw;

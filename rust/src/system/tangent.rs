@@ -15,7 +15,9 @@
 //! modes squared. The dense tangent (`static_tangent`) is the same blocks multiplied out; its
 //! rail-and-vehicle core, the substructures condensed out, is factorised instead where it is
 //! the smaller system (a long track with few modes, `points_pay`) or where the small system is
-//! singular (to name the free coordinate).
+//! singular (to name the free coordinate). With the residual flexibility R the pads couple
+//! the seats and the sleepers, and the small system is `tangent_residual.rs`'s, over the seats'
+//! relative motions.
 
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, Par};
