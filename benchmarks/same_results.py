@@ -42,10 +42,16 @@ CASES = {
 }
 STEPS = {"paper": 2000, "standard": 2000, "B1": 4000, "B2": 2000, "car": 1000}
 
-#: A short ring with few modes for the run folder and the corrugation loop (as the tests use).
+#: A short ring with few modes for the run folder and the corrugation loop (as the tests use;
+#: R reaches 3 bays either side, more than 6 bays allow, so without it).
 SMALL = {
     "track": {"bays": 6},
-    "rail": {"modes_vertical": 24, "modes_lateral": 8, "modes_torsion": 8},
+    "rail": {
+        "modes_vertical": 24,
+        "modes_lateral": 8,
+        "modes_torsion": 8,
+        "residual_flexibility": False,
+    },
     "vehicle": {"traction_creepage": 2e-3},
     "excitation": {"rail": [{"kind": "harmonic", "wavelength_m": 0.04, "amplitude_m": 1e-7}]},
     "corrugation": {"iterations": 2, "passages_per_iteration": 1e4, "settle_laps": 1},
