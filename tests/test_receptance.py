@@ -22,7 +22,6 @@ import numpy as np
 import pytest
 
 from railcyc.case import resolve_case
-from railcyc.errors import CaseError
 from railcyc.studies.receptance import (
     point_and_transfer_over_and_between_sleepers,
     receptance_matrix,
@@ -267,18 +266,6 @@ def test_residual_flexibility_brings_the_paper_modes_to_heckl(modal, heckl):
         assert worst < 0.06 < worst_modes, key
 
 
-def test_residual_flexibility_refuses_the_cyclic_method():
-    case = resolve_case(
-        {
-            "preset": "paper",
-            "track": {"rails": 1, "bays": 10},
-            "rail": {"residual_flexibility": True},
-        }
-    )
-    with pytest.raises(CaseError, match="residual_flexibility"):
-        receptance_matrix(case, [100.0], [0.3], [0.3], method="cyclic")
-
-
 def test_quasi_static_receptance_shows_the_modal_truncation():
     # docs/model.md section 2: with the paper's 101 modes the static rail deflection is about 3 %
     # too stiff between sleepers and 0.5 % over a sleeper.  At 1 Hz (dynamics ~1e-4), modal /
@@ -402,12 +389,17 @@ def test_track_receptance_fields_and_reciprocity():
     ],
     ids=["half-track", "short ring, shear family", "two rails", "flexible sleepers"],
 )
-def test_cyclic_solution_equals_the_direct_assembly(user):
+@pytest.mark.parametrize("residual", [False, True], ids=["modes", "modes + R"])
+def test_cyclic_solution_equals_the_direct_assembly(user, residual):
     # "direct": the kernel's equations assembled literally (rails, pads between T(-h_foot)
-    # Phi(x_seat) and the seat shapes, sleepers, supports) and solved whole; "cyclic" (the
-    # default): the same equations split by the ring's bay-to-bay symmetry.  Equal to round-off.
-    # Without R, which the cyclic split does not take (refused: test_residual_flexibility.py).
-    case = resolve_case({**user, "rail": {**user.get("rail", {}), "residual_flexibility": False}})
+    # Phi(x_seat) and the seat shapes, sleepers, supports; with R the equivalent pads over the
+    # seats, the head force through r(x) and R_hh) and solved whole; "cyclic" (the default):
+    # the same equations split by the ring's bay-to-bay symmetry, the equivalent pads taken
+    # per Bloch index.  Equal to round-off: 1e-10 of the largest value (measured 1e-13 to
+    # 1e-12), where a wrong phase or sign of the pads' Bloch sum is O(1)
+    case = resolve_case(
+        {**user, "rail": {**user.get("rail", {}), "residual_flexibility": residual}}
+    )
     length = case["track"]["bays"] * case["track"]["bay_length_m"]
     f = [1.0, 75.0, 480.0, 1070.0, 2500.0]
     exc, resp = [0.3, 0.0, 0.41 * length], [0.3, 0.9, 0.0, 0.17, 0.6 * length]

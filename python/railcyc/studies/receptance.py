@@ -44,6 +44,7 @@ import threadpoolctl
 
 from .. import _core
 from ..errors import CaseError, check_choice, check_count, check_finite_number
+from ..model.assembly import seat_layout
 from ..model.modal import ModalBasis, pinned_pinned_hz
 from ..model.residual import head_coupling, wrap_distance
 from ..run.output import make_output_folder
@@ -166,25 +167,14 @@ def _residual_terms(model, seats: list, n: int, k: np.ndarray, c: np.ndarray) ->
     ``R_hh(x - x_f) f``.  Returns ``seat_motion`` B (6 n_seats, n), the equivalent pads
     ``pad_stiffness`` and ``pad_damping`` (6 n_seats, 6 n_seats), ``seat_x_m`` and
     ``seat_rail``."""
-    spec = model.residual
     n_seats = len(seats)
     b_all = np.zeros((6 * n_seats, n))
     for m, (_, _, idx, b) in enumerate(seats):
         b_all[6 * m : 6 * m + 6, idx] = b
-    k_eff = np.zeros((6 * n_seats, 6 * n_seats))
-    c_eff = np.zeros((6 * n_seats, 6 * n_seats))
-    for (row, col), kb, cb in zip(spec["pad_pairs"], spec["pad_stiffness"], spec["pad_damping"]):
-        k_eff[6 * row : 6 * row + 6, 6 * col : 6 * col + 6] = kb
-        c_eff[6 * row : 6 * row + 6, 6 * col : 6 * col + 6] = cb
-    k += b_all.T @ k_eff @ b_all
-    c += b_all.T @ c_eff @ b_all
-    return {
-        "seat_motion": b_all,
-        "pad_stiffness": k_eff,
-        "pad_damping": c_eff,
-        "seat_x_m": np.array([x for x, _, _, _ in seats]),
-        "seat_rail": np.array([r for _, r, _, _ in seats]),
-    }
+    pads = _dense_residual_pads(model)
+    k += b_all.T @ pads["pad_stiffness"] @ b_all
+    c += b_all.T @ pads["pad_damping"] @ b_all
+    return {"seat_motion": b_all, **pads}
 
 
 def _foot_per_head(model, residual: dict, x_m: np.ndarray, rail: int) -> np.ndarray:
@@ -318,22 +308,33 @@ def _cyclic_receptance(model, freq, x_exc, x_resp, rail):
     c[:, sub, sub] += sleeper.linear_damping_matrix()
     mass[:, sub] = 1.0
     t_foot = _section_matrix(-model.rail.foot_below_axis_m)
-    kp, cp = np.asarray(model.pad_stiffness), np.asarray(model.pad_damping)
     wavenumber = 2.0 * math.pi * harmonic / length
-    for seat in range(sleeper.n_seats):
+    n_s = sleeper.n_seats
+    # b[mu, s]: seat s's relative foot motion per block coordinate, the seat motions of the
+    # ring being (1/sqrt(N_b)) sum_mu exp(2 pi i mu j / N_b) b[mu, s] z_mu at sleeper j
+    b = np.zeros((n_b, n_s, 6, nb), dtype=complex)
+    for seat in range(n_s):
         r = int(sleeper.seat_rail[seat])
         if r >= rails:
             raise CaseError(
                 f"sleeper seat {seat} is on rail {r}, but the track has {rails} rail(s)"
             )
         x0 = 0.5 * bay + float(sleeper.seat_offset_x_m[seat])
-        b = np.zeros((n_b, 6, nb), dtype=complex)
         foot = math.sqrt(n_b) * (v @ t_foot.T) * np.exp(1j * wavenumber * x0)[:, None]  # (m, 6)
-        b[mu, :, r * n_rail_slots + slot] = foot
-        b[:, :, sub] = -np.asarray(sleeper.seat_shapes[seat])
-        bh = np.conj(np.swapaxes(b, 1, 2))
-        k += bh @ kp @ b
-        c += bh @ cp @ b
+        b[mu, seat, :, r * n_rail_slots + slot] = foot
+        b[:, seat, :, sub] = -np.asarray(sleeper.seat_shapes[seat])
+    bh = np.conj(np.swapaxes(b, 2, 3))  # (n_b, n_s, nb, 6)
+    if model.residual is None:
+        # each seat's own pad
+        kp, cp = np.asarray(model.pad_stiffness), np.asarray(model.pad_damping)
+        for seat in range(n_s):
+            bs, bhs = np.ascontiguousarray(b[:, seat]), np.ascontiguousarray(bh[:, seat])
+            k += bhs @ kp @ bs
+            c += bhs @ cp @ bs
+    else:
+        kp, cp = _bloch_pads(model, n_b, n_s)  # (n_b, n_s, n_s, 6, 6) each
+        k += np.einsum("bsna,bstac,btcm->bnm", bh, kp, b)
+        c += np.einsum("bsna,bstac,btcm->bnm", bh, cp, b)
     t_head = _section_matrix(model.rail.head_above_axis_m)[2]
     head = v @ t_head  # (m,)
     forces = np.zeros((n_b, nb, x_exc.size), dtype=complex)
@@ -344,6 +345,27 @@ def _cyclic_receptance(model, freq, x_exc, x_resp, rail):
     rows[mu, :, rail * n_rail_slots + slot] = head[:, None] * np.exp(
         1j * np.outer(wavenumber, x_resp)
     )
+    rows_c = direct = None
+    if model.residual is not None:
+        # R's part of the head force, as assemble_linear_track's: the pads' force K_eff r(x)
+        # on the coordinates, and -r^T (K_eff + i w C_eff) B and R_hh on the head's motion,
+        # the seat vectors taken to Bloch components by the same unitary transform
+        residual = _dense_residual_pads(model)
+        r_exc = _foot_per_head(model, residual, x_exc, rail)  # (6 n_seats, n_exc)
+        r_resp = _foot_per_head(model, residual, x_resp, rail)
+        k_eff, c_eff = residual["pad_stiffness"], residual["pad_damping"]
+        bloch = _seat_bloch(k_eff @ r_exc, n_b, n_s)  # (n_b, n_s, 6, n_exc)
+        forces -= np.einsum("bsna,bsae->bne", bh, bloch)
+        for pads, sign in ((k_eff, 1.0), (c_eff, 0.0)):
+            g = _seat_bloch(pads @ r_resp, n_b, n_s)  # (n_b, n_s, 6, n_resp)
+            term = -np.einsum("bsar,bsam->brm", np.conj(g), b)
+            if sign:
+                rows += term
+            else:
+                rows_c = term
+        d = wrap_distance(x_resp[:, None] - x_exc[None, :], length)
+        _, head_hh = head_coupling(model.residual, d.ravel())
+        direct = head_hh.reshape(d.shape).T - r_exc.T @ k_eff @ r_resp  # (n_exc, n_resp)
     out = np.empty((freq.size, x_exc.size, x_resp.size), dtype=complex)
     batch = max(1, int(4.0e6 // (n_b * nb * nb)))
     for start in range(0, freq.size, batch):
@@ -355,7 +377,57 @@ def _cyclic_receptance(model, freq, x_exc, x_resp, rail):
         )
         z = np.linalg.solve(a, np.broadcast_to(forces, (w.size,) + forces.shape))
         out[start : start + batch] = np.einsum("brk,fbke->fer", rows, z)
+        if rows_c is not None:
+            out[start : start + batch] += (
+                1j * w[:, None, None] * np.einsum("brk,fbke->fer", rows_c, z)
+            )
+            out[start : start + batch] += direct[None]
     return out
+
+
+def _dense_residual_pads(model) -> dict:
+    """The equivalent pads of ``model.residual`` as dense (6 n_seats)^2 matrices, with the
+    seats' positions and rails (global seat order), as ``_residual_terms`` gives them."""
+    spec = model.residual
+    seat_x, seat_rail = seat_layout(model.case, model.sleepers)
+    n = 6 * seat_x.size
+    k_eff, c_eff = np.zeros((n, n)), np.zeros((n, n))
+    for (row, col), kb, cb in zip(spec["pad_pairs"], spec["pad_stiffness"], spec["pad_damping"]):
+        k_eff[6 * row : 6 * row + 6, 6 * col : 6 * col + 6] = kb
+        c_eff[6 * row : 6 * row + 6, 6 * col : 6 * col + 6] = cb
+    return {
+        "pad_stiffness": k_eff,
+        "pad_damping": c_eff,
+        "seat_x_m": seat_x,
+        "seat_rail": seat_rail,
+    }
+
+
+def _seat_bloch(values: np.ndarray, n_b: int, n_s: int) -> np.ndarray:
+    """(n_b, n_s, 6, ...) Bloch components of a vector over the seats (6 n_seats, ...), the
+    seats sleeper by sleeper: (1/sqrt(N_b)) sum_j exp(-2 pi i mu j / N_b) v[j, s]."""
+    v = values.reshape((n_b, n_s, 6) + values.shape[1:])
+    return np.fft.fft(v, axis=0, norm="ortho")
+
+
+def _bloch_pads(model, n_b: int, n_s: int) -> tuple[np.ndarray, np.ndarray]:
+    """The equivalent pads of ``model.residual`` per Bloch index, (n_b, n_s, n_s, 6, 6)
+    stiffness and damping. They couple the seats of sleepers up to two bays apart and depend
+    only on the sleepers' distance on a ring of identical sleepers, so that ``sum_D kappa(D)
+    exp(-2 pi i mu D / N_b)`` (D the row's sleeper less the column's) is their block for Bloch
+    index mu (averaged over the rows, which are the same)."""
+    spec = model.residual
+    pairs = np.asarray(spec["pad_pairs"])
+    rows_j, rows_s = np.divmod(pairs[:, 0], n_s)
+    cols_j, cols_s = np.divmod(pairs[:, 1], n_s)
+    phase = np.exp(-2j * math.pi * np.outer(np.arange(n_b), rows_j - cols_j) / n_b)  # (n_b, p)
+    out = []
+    for blocks in (spec["pad_stiffness"], spec["pad_damping"]):
+        per = np.zeros((n_b, n_s, n_s, 6, 6), dtype=complex)
+        for p in range(pairs.shape[0]):
+            per[:, rows_s[p], cols_s[p]] += phase[:, p, None, None] * blocks[p] / n_b
+        out.append(per)
+    return out[0], out[1]
 
 
 def _head_rows(model, x_m, rail: int, n: int) -> np.ndarray:
@@ -406,15 +478,6 @@ def receptance_matrix(
     x_resp = _positions("response_x_m", response_x_m)
     if x_exc.size == 0:
         raise CaseError("excitation_x_m: expected at least one position")
-    if model.residual is not None:
-        # the equivalent pads couple seats up to two bays apart, which the cyclic split
-        # would have to carry per Bloch index; the assembled system takes them as they are
-        if method == "cyclic":
-            raise CaseError(
-                "method = 'cyclic' with rail.residual_flexibility = true: the cyclic split "
-                "does not take the residual flexibility; use 'direct' or 'auto'"
-            )
-        method = "direct"
     if method != "direct":
         out = _cyclic_receptance(model, freq, x_exc, x_resp, rail)
         if out is not None:
