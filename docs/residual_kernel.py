@@ -20,13 +20,14 @@ In 2-4 "the standard preset" is its modes-only content before R
 (``railcyc.studies.convergence.modes_only_standard``: every mode below 20 kHz, 4 kHz laterally),
 the reference those tables were measured against; the preset itself is now that of 6.
 6. ``references``: the references of the standard preset's accuracy bars, computed once and
-   stored in tests/data/standard_references.json (about a minute): every bar case of
+   stored in tests/data/standard_references.json (a few minutes): every bar case of
    ``railcyc.studies.convergence.BAR_CASES`` with every mode below 40 kHz (no R) and with four
    times the standard preset's harmonics plus R. ``bars`` runs the standard preset on the same
    cases and prints it against both (seconds); tests/test_standard_bars.py holds it to the
    bars.
 
     nice python docs/residual_kernel.py references   # rewrites the stored references
+    nice python docs/residual_kernel.py references corrugation_growth  # that case alone
     nice python docs/residual_kernel.py bars
 """
 
@@ -221,19 +222,25 @@ def cost_table(repeats: int = 3, duration_s: float = 0.05) -> None:
     print()
 
 
-def write_references() -> None:
-    """Every bar case with both reference models, stored with what made them."""
-    out: dict = {
-        "command": "nice python docs/residual_kernel.py references",
-        "made": datetime.date.today().isoformat(),
-        "machine": f"{platform.machine()}, {platform.system()}",
-        "models": REFERENCE_MODELS,
-        # the 4x reference is four times these: a standard preset of other modes needs new ones
-        "standard_harmonics": {name: highest_harmonics(case) for name, case in BAR_CASES.items()},
-    }
+def write_references(only: list) -> None:
+    """Every bar case with both reference models, stored with what made them; with case names
+    ``only``, those cases alone, merged into the stored file (the other cases kept as stored)."""
+    names = only or list(BAR_CASES)
+    out: dict = json.loads(REFERENCES.read_text()) if only else {}
+    out.update(
+        {
+            "command": "nice python docs/residual_kernel.py references",
+            "made": datetime.date.today().isoformat(),
+            "machine": f"{platform.machine()}, {platform.system()}",
+            "models": REFERENCE_MODELS,
+        }
+    )
+    # the 4x reference is four times these: a standard preset of other modes needs new ones
+    harmonics = out.setdefault("standard_harmonics", {})
+    harmonics.update({name: highest_harmonics(BAR_CASES[name]) for name in names})
     for name in REFERENCE_MODELS:
         t0 = time.perf_counter()
-        out[name] = standard_bars(name)
+        out.setdefault(name, {}).update(standard_bars(name, only=names))
         print(f"{name}: {time.perf_counter() - t0:.0f} s wall", flush=True)
     REFERENCES.parent.mkdir(exist_ok=True)
     REFERENCES.write_text(json.dumps(out, indent=1) + "\n")
@@ -297,6 +304,14 @@ def render_blocks(output: dict) -> dict:
         v, r = std[name][channel], [ref[name][channel] for ref in refs]
         rel = ", ".join(f"{100 * (v / x - 1):+.2f} %" for x in r)
         rows.append(f"| {label} | {v:.0f} | {r[0]:.0f} | {r[1]:.0f} | {rel} |")
+    growth = [std["corrugation_growth"]] + [ref["corrugation_growth"] for ref in refs]
+    for i, wavelength in enumerate(growth[0]["wavelength_mm"]):
+        v, r = growth[0]["growth_db_per_1e6"][i], [g["growth_db_per_1e6"][i] for g in growth[1:]]
+        rel = ", ".join(f"{100 * (v / x - 1):+.1f} %" for x in r)
+        rows.append(
+            f"| corrugation growth, {wavelength:.1f} mm [dB per 10^6 passages] | {v:.1f} | "
+            f"{r[0]:.1f} | {r[1]:.1f} | {rel} |"
+        )
     return {"bars": "\n".join(rows)}
 
 
@@ -325,7 +340,7 @@ elif __name__ == "__main__":
     if "cost" in which:
         cost_table()
     if "references" in which:
-        write_references()
+        write_references([name for name in which if name in BAR_CASES])
     if "bars" in which:
         bars_table()
     print(f"wall {time.perf_counter() - t0:.0f} s")

@@ -37,8 +37,7 @@ import pytest
 
 from railcyc.case import resolve_case
 from railcyc.model.contact import hertz, kalker_coefficients
-from railcyc.run.simulate import Simulation
-from railcyc.studies.corrugation import accumulate_lap, lap_steps
+from railcyc.studies.convergence import small_sinusoid_growth
 from railcyc.studies.receptance import receptance_matrix
 
 BAYS = 30  # an 18 m ring: the rail waves at 1-1.6 kHz decay long before they come round
@@ -60,40 +59,37 @@ WEIGHTS = np.r_[0.5, np.ones(5), 0.5] / 6.0
 
 
 def time_domain(head_above_axis_m: float = HEAD_M) -> tuple:
-    case = resolve_case(
-        {
-            # the paper preset: the creep forces act on every rail mode, as in the linear
-            # model, whose creepage has no rail motion at all (no creep band to leave out)
-            "preset": "paper",
-            "track": {"bays": BAYS},
-            # the head 20 mm above the axis instead of 91 mm: the creepage its longitudinal
-            # motion adds, which the linear model leaves out, shrinks 4.5 times
-            "rail": {
-                "max_frequency_hz": MAX_FREQUENCY_HZ,
-                "head_above_axis_m": head_above_axis_m,
-            },
-            "vehicle": {"traction_creepage": TRACTION_CREEPAGE},
-            "excitation": {
-                "rail": [
-                    {"kind": "harmonic", "wavelength_m": LENGTH_M / m, "amplitude_m": AMPLITUDE_M}
-                    for m in HARMONICS
-                ]
-            },
-        }
-    )
+    """The loop's Q per sinusoid (railcyc.studies.convergence.small_sinusoid_growth), and wheel
+    0's operating creepage and normal force."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the default step may shrink, with a warning
-        sim = Simulation(case)
-    steps = lap_steps(LENGTH_M, SPEED, sim.time_step_s)
-    sim.run_steps(steps)  # to a stationary lap
-    contact = sim.contact()
-    cells = 36000  # 0.5 mm
-    work, _ = accumulate_lap(sim, steps, cells)
-    x = np.arange(cells) * LENGTH_M / cells
-    rough = np.fft.rfft(sim.model.rail_profiles[0].at(x))
-    laid = np.fft.rfft(work[0])
-    q = np.array([laid[m] / rough[m] for m in HARMONICS])
-    return q, -contact.longitudinal_creepage[0], contact.normal_force_n[0]
+        growth = small_sinusoid_growth(
+            {
+                # the paper preset: the creep forces act on every rail mode, as in the linear
+                # model, whose creepage has no rail motion at all (no creep band to leave out)
+                "preset": "paper",
+                "track": {"bays": BAYS},
+                # the head 20 mm above the axis instead of 91 mm: the creepage its longitudinal
+                # motion adds, which the linear model leaves out, shrinks 4.5 times
+                "rail": {
+                    "max_frequency_hz": MAX_FREQUENCY_HZ,
+                    "head_above_axis_m": head_above_axis_m,
+                },
+                "vehicle": {"traction_creepage": TRACTION_CREEPAGE},
+                "excitation": {
+                    "rail": [
+                        {
+                            "kind": "harmonic",
+                            "wavelength_m": LENGTH_M / m,
+                            "amplitude_m": AMPLITUDE_M,
+                        }
+                        for m in HARMONICS
+                    ]
+                },
+            }
+        )
+    q = np.array(growth["q_real"]) + 1j * np.array(growth["q_imag"])
+    return q, growth["creepage"], growth["normal_force_n"]
 
 
 def geometry(n: float) -> dict:

@@ -112,3 +112,33 @@ def test_the_step_is_the_largest_the_modes_allow_within_the_margin():
         sim = Simulation(resolve_case({}))
     ratio = sim.time_step_s / sim.stability.bound_s
     assert 0.7 < ratio <= STABILITY_MARGIN, (sim.time_step_s, sim.stability)
+
+
+def test_the_corrugation_growth_is_clearly_measurable(standard):
+    # the growth bar can fail only if the growth stands well clear of zero: the three 20 nm
+    # sinusoids of the driven wheelset grow in the standard preset and in both references, by
+    # more than 40 dB per 10^6 passages (measured: at least 57 dB, the 40 kHz modes at the
+    # pinned-pinned 37.5 mm; 5 % of that is 3 dB, far above the run's round-off)
+    for growth in [standard["corrugation_growth"]] + [
+        STORED[r]["corrugation_growth"] for r in REFERENCES
+    ]:
+        assert min(growth["growth_db_per_1e6"]) > 40.0, growth
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the bar fails (docs/residual-flexibility.md, 'What is open'): with R the time "
+    "domain's dynamic contact force at the pinned-pinned wavelength is 2.4 times that of the "
+    "modes alone, so the growth there is 4.9 times the 40 kHz reference's; against the 4x + R "
+    "reference the preset's step lays the work half a step late (-9 %)",
+)
+@pytest.mark.parametrize("reference", REFERENCES)
+def test_corrugation_growth_at_the_peak_band_within_5_percent(standard, reference):
+    # the bar: the growth rates of the small sinusoids at 37.5 mm (the pinned-pinned
+    # wavelength at 40 m/s, in the corrugation study's peak band 31.5-40 mm), 30 and 25 mm
+    # within 5 % of each reference. Measured (docs/residual-flexibility.md): 280, 199, 246 dB
+    # per 10^6 passages against 57, 147, 205 (40 kHz modes) and 308, 218, 264 (4x + R)
+    got = standard["corrugation_growth"]["growth_db_per_1e6"]
+    ref = STORED[reference]["corrugation_growth"]["growth_db_per_1e6"]
+    for a, b in zip(got, ref):
+        assert abs(a / b - 1.0) < 0.05, (reference, got, ref)

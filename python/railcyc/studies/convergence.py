@@ -15,10 +15,12 @@ import numpy as np
 from railcyc.case import resolve_case
 from railcyc.model import build_model
 from railcyc.run.simulate import Simulation
+from railcyc.studies.corrugation import accumulate_lap, lap_steps
 from railcyc.studies.receptance import assemble_linear_track
 from railcyc.studies.references import section_matrix
 
 __all__ = [
+    "GROWTH_CASE",
     "POINT_PAD_CASE",
     "REFERENCE_MODELS",
     "hanging_sleeper_extremes",
@@ -30,6 +32,7 @@ __all__ = [
     "modes_only_standard",
     "reference_keys",
     "sleeper_passing_harmonics",
+    "small_sinusoid_growth",
     "standard_bars",
 ]
 
@@ -171,11 +174,66 @@ def mean_creep_forces(user: dict, duration_s: float = 0.1, from_s: float = 0.03)
     return tuple(float(out[c][sel, 0].mean()) for c in ("longitudinal_force_n", "lateral_force_n"))
 
 
+#: dB per 10^6 passages of a growth rate per passage: 10^6 20 / ln 10
+DB_PER_1E6 = 1e6 * 20.0 / np.log(10.0)
+
+
+def small_sinusoid_growth(user: dict, cells: int = 36000) -> dict:
+    """Small-amplitude corrugation growth (docs/corrugation.md, "Checks"): the rail sinusoids
+    of ``user`` (its ``excitation.rail``, each a whole number of waves on the ring, small enough
+    that every response is linear); after a lap to a stationary state, one lap with the wear
+    accumulator on ``cells`` nodes gives per sinusoid the complex ratio Q of the work per area
+    laid on rail 0 to the roughness (J/m^2 per m). The profile changes per passage by -k Q r
+    (k the wear coefficient, ``corrugation.wear_coefficient_m3_per_j``), so the growth in dB
+    per 10^6 passages is -k Re(Q) 10^6 20 / ln 10. Returns the wavelengths (mm), Q's real and
+    imaginary parts, the growth, and wheel 0's operating creepage and normal force."""
+    sim = _simulation(user)
+    case = sim.model.case
+    length_m = case["track"]["bays"] * case["track"]["bay_length_m"]
+    harmonics = [int(round(length_m / e["wavelength_m"])) for e in case["excitation"]["rail"]]
+    steps = lap_steps(length_m, sim.model.speed_m_per_s, sim.time_step_s)
+    sim.run_steps(steps)  # to a stationary lap
+    contact = sim.contact()
+    work, _ = accumulate_lap(sim, steps, cells)
+    x = np.arange(cells) * length_m / cells
+    rough = np.fft.rfft(sim.model.rail_profiles[0].at(x))
+    laid = np.fft.rfft(work[0])
+    q = np.array([laid[m] / rough[m] for m in harmonics])
+    wear = case["corrugation"]["wear_coefficient_m3_per_j"]
+    return {
+        "wavelength_mm": [1e3 * length_m / m for m in harmonics],
+        "q_real": q.real.tolist(),
+        "q_imag": q.imag.tolist(),
+        "growth_db_per_1e6": (-wear * q.real * DB_PER_1E6).tolist(),
+        "creepage": float(-contact.longitudinal_creepage[0]),
+        "normal_force_n": float(contact.normal_force_n[0]),
+    }
+
+
+#: The corrugation growth bar's ring: 30 bays (18 m; the rail waves at 1-1.6 kHz decay long
+#: before they come round), a wheelset driven at a creepage of 2e-3 at 40 m/s, and three 20 nm
+#: rail sinusoids at 37.5 mm (the pinned-pinned wavelength at 40 m/s, in the corrugation
+#: study's peak band), 30 mm and 25 mm: ring harmonics 480, 600 and 720.
+_GROWTH_RING_M = 30 * 0.6
+GROWTH_CASE: dict = {
+    "track": {"bays": 30},
+    "vehicle": {"traction_creepage": 2e-3},
+    "run": {"speed_m_per_s": 40.0},
+    "excitation": {
+        "rail": [
+            {"kind": "harmonic", "wavelength_m": _GROWTH_RING_M / m, "amplitude_m": 2e-8}
+            for m in (480, 600, 720)
+        ]
+    },
+}
+
+
 #: The bars' cases (docs/residual-flexibility.md, "The accuracy bars"):
 #: the hanging-sleeper impact on one rail and on two, straight and at a 2 mrad angle of attack
 #: (a lateral creep force of a fifth of the load; 20 bays: with a frequency cut-off the
 #: ring length is converged to 1e-4 of the load, docs/validation.md), the smooth point-pad
-#: half-track, and a yawed (2 mrad) and a driven (creepage 2e-3) wheelset on 20 bays at 40 m/s.
+#: half-track, a yawed (2 mrad) and a driven (creepage 2e-3) wheelset on 20 bays at 40 m/s, and
+#: the small-amplitude corrugation growth of ``GROWTH_CASE``.
 _TANGENTIAL: dict = {
     "track": {"rails": 2, "bays": 20},
     "run": {"speed_m_per_s": 40.0, "record_every": 5},
@@ -191,6 +249,7 @@ BAR_CASES: dict[str, dict] = {
     "sleeper_passing": POINT_PAD_CASE,
     "yawed": merge_tables(_TANGENTIAL, {"vehicle": {"yaw_angle_rad": 2e-3}}),
     "driven": merge_tables(_TANGENTIAL, {"vehicle": {"traction_creepage": 2e-3}}),
+    "corrugation_growth": GROWTH_CASE,
 }
 
 
@@ -222,7 +281,8 @@ REFERENCE_MODELS = {
 def standard_bars(reference: Optional[str] = None, only: Optional[Sequence[str]] = None) -> dict:
     """Every time-domain bar's quantities of the standard preset (``reference`` None) or of a
     reference model on the bars' cases: the impact extremes over the static load ``[max,
-    min]``, the sleeper-passing harmonics and range (N), and the mean creep forces (N)."""
+    min]``, the sleeper-passing harmonics and range (N), the mean creep forces (N), and the
+    small sinusoids' corrugation growth (``small_sinusoid_growth``)."""
     out: dict = {}
     for name, case in BAR_CASES.items():
         if only is not None and name not in only:
@@ -238,6 +298,8 @@ def standard_bars(reference: Optional[str] = None, only: Optional[Sequence[str]]
             out[name] = {"harmonics_n": amps, "range_n": span}
         elif name == "yawed":
             out[name] = {"lateral_force_n": mean_creep_forces(user)[1]}
+        elif name == "corrugation_growth":
+            out[name] = small_sinusoid_growth(user)
         else:
             out[name] = {"longitudinal_force_n": mean_creep_forces(user)[0]}
     return out
