@@ -7,6 +7,7 @@ a few thousand steps.
 
 import json
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -337,3 +338,16 @@ def test_too_few_modes_for_the_shortest_band_warn(tmp_path):
     )
     with pytest.warns(ModalResolutionWarning, match="corrugation.min_wavelength_m"):
         run_corrugation(case, tmp_path / "o", [50.0], progress=False, plot=False)
+
+
+def test_growth_with_r_is_warned_naming_the_key():
+    # the growth bar with R fails (docs/residual-flexibility.md): the default, which has R,
+    # says so before any work and names the key; without R there is no such warning
+    from railcyc.studies.corrugation import ResidualGrowthWarning
+
+    rough = {"excitation": ROUGH}
+    with pytest.warns(ResidualGrowthWarning, match=r"rail\.residual_flexibility = true"):
+        corrugation_settings(resolve_case(rough))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ResidualGrowthWarning)
+        corrugation_settings(resolve_case({**rough, "preset": "paper"}))

@@ -93,6 +93,11 @@ class CorrugationSettings:
         return max(1, int(math.ceil(length_m / self.grid_spacing_m - 1e-9)))
 
 
+class ResidualGrowthWarning(UserWarning):
+    """Growth rates with the residual flexibility R, which do not meet their accuracy bar yet
+    (docs/residual-flexibility.md, "The accuracy bars"): the message names the key."""
+
+
 def corrugation_settings(case: dict, speeds_m_per_s: Optional[Sequence[float]] = None):
     """Check the ``[corrugation]`` table and the case it runs on; CaseError names the key.
 
@@ -135,6 +140,17 @@ def corrugation_settings(case: dict, speeds_m_per_s: Optional[Sequence[float]] =
         raise CaseError(
             f"corrugation.max_wavelength_m = {longest!r}: expected at most the ring length "
             f"{length:g} m"
+        )
+    # after every check: a refused case is refused first
+    if case["rail"]["residual_flexibility"]:
+        warnings.warn(
+            "rail.residual_flexibility = true (the standard preset's): corrugation growth rates "
+            "with R fail their accuracy bar, the moving wheel's dynamic contact force through R "
+            "near 1 kHz being well above the converged modes' (docs/residual-flexibility.md, "
+            '"The accuracy bars"); for the validated model set preset = "paper", or '
+            "rail.residual_flexibility = false with modes to twice V / min_wavelength_m",
+            ResidualGrowthWarning,
+            stacklevel=2,
         )
     return CorrugationSettings(
         iterations=iterations,
