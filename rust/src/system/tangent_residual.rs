@@ -19,7 +19,9 @@
 //! seats' probe rows (K_p the pad's own stiffness) give it the pads' block back, J_ss of
 //! `Local`. Condensed out, the sleepers leave over (probes, vehicle coordinates)
 //!
-//!     [(I + P)(I + S W) + Q W] p + [(I + P) S + Q] Z_v v = (I + P) c - E J_ss^-1 b_s
+//! ```text
+//! [(I + P)(I + S W) + Q W] p + [(I + P) S + Q] Z_v v = (I + P) c - E J_ss^-1 b_s
+//! ```
 //!
 //! with P = E J_ss^-1 B^T K_p and Q = E J_ss^-1 B^T, E placing B_k s at seat k's probe rows:
 //! both are blocks over each sleeper's own seats. Then L, the rail modes q = D'^-1 (b_q - P L),
