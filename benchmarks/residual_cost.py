@@ -14,7 +14,7 @@ memory. Then one evaluation of the right-hand side of each case at its static st
 (`Simulation.rhs_seconds`, the least of 5 means of 200 evaluations, each case in a fresh
 process, alternating). With `--against DIR` (a tree with its kernel built into
 `DIR/python/railcyc`, e.g. `git archive` of an earlier commit) that tree's paper + R joins the
-alternation as a third case, so that a change to the kernel is timed against what it replaces
+alternation as one more case, so that a change to the kernel is timed against what it replaces
 under the same load. Benchmarks are not tests: nothing here fails on a slow machine.
 """
 

@@ -15,14 +15,19 @@ measurements of docs/residual-flexibility.md, "In the kernel".
    20 bays at 40 m/s, from 0.03 s to 0.1 s, against the standard preset with and without R.
 5. The cost per simulated second: the paper's modes + R against the paper's modes alone and the
    standard preset, alternating runs of the same case.
+
+In 2-4 "the standard preset" is its modes-only content before R
+(``railcyc.studies.convergence.modes_only_standard``: every mode below 20 kHz, 4 kHz laterally),
+the reference those tables were measured against; the preset itself is now that of 6.
 6. ``references``: the references of the standard preset's accuracy bars, computed once and
-   stored in tests/data/standard_references.json (about a minute): every bar case of
+   stored in tests/data/standard_references.json (a few minutes): every bar case of
    ``railcyc.studies.convergence.BAR_CASES`` with every mode below 40 kHz (no R) and with four
    times the standard preset's harmonics plus R. ``bars`` runs the standard preset on the same
    cases and prints it against both (seconds); tests/test_standard_bars.py holds it to the
    bars.
 
     nice python docs/residual_kernel.py references   # rewrites the stored references
+    nice python docs/residual_kernel.py references corrugation_growth  # that case alone
     nice python docs/residual_kernel.py bars
 """
 
@@ -45,6 +50,10 @@ from railcyc.studies.convergence import (
     REFERENCE_MODELS,
     hanging_sleeper_extremes,
     highest_harmonics,
+    mean_creep_forces,
+    merge_tables,
+    modes_only_standard,
+    sleeper_passing_harmonics,
     standard_bars,
 )
 
@@ -97,7 +106,7 @@ def impact_table() -> None:
         ("1 rail, 60 bays", {"rails": 1, "bays": 60}),
         ("2 rails, 20 bays", {"rails": 2, "bays": 20}),
     ):
-        standard = {"preset": "standard", "track": track}
+        standard = modes_only_standard({"track": track})
         n = highest_harmonics(standard)
         rows = [
             ("paper's modes", {"preset": "paper", "track": track}),
@@ -125,21 +134,11 @@ def impact_table() -> None:
 
 def _sleeper_passing(user: dict, speed_m_per_s: float = 18.0) -> tuple:
     """Amplitudes (N) of the contact force's harmonics k = 1..8 of the bay over 11 whole bays
-    from 3 m of travel, and the force's range over them (N)."""
-    user = {
-        **user,
-        "track": {"rails": 1, "bays": 40},
-        "run": {"speed_m_per_s": speed_m_per_s, "record_every": 1, "start_position_m": 0.0},
-    }
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        sim = Simulation(resolve_case(user))
-    out = sim.run(10.0 / speed_m_per_s)
-    x = out["time_s"] * speed_m_per_s
-    sel = (x >= 3.0) & (x < 3.0 + 11 * BAY_M)
-    xs, force = x[sel], out["normal_force_n"][sel, 0]
-    amps = [2.0 * abs(np.mean(force * np.exp(-2j * np.pi * k * xs / BAY_M))) for k in range(1, 9)]
-    return amps, float(force.max() - force.min())
+    from 3 m of travel, and the force's range over them (N), on 40 bays of one rail."""
+    run = {"speed_m_per_s": speed_m_per_s, "record_every": 1, "start_position_m": 0.0}
+    return sleeper_passing_harmonics(
+        merge_tables(user, {"track": {"rails": 1, "bays": 40}, "run": run})
+    )
 
 
 def harmonics_table() -> None:
@@ -149,9 +148,9 @@ def harmonics_table() -> None:
     rows = {
         "paper's modes": {"preset": "paper"},
         "paper's modes + R": {"preset": "paper", "rail": {"residual_flexibility": True}},
-        "standard (modes alone)": {"preset": "standard"},
-        "standard + R": {"preset": "standard", "rail": {"residual_flexibility": True}},
-        "modes below 40 kHz": {"preset": "standard", "rail": {"max_frequency_hz": 40000.0}},
+        "standard (modes alone)": modes_only_standard({}),
+        "standard + R": modes_only_standard({"rail": {"residual_flexibility": True}}),
+        "modes below 40 kHz": modes_only_standard({"rail": {"max_frequency_hz": 40000.0}}),
     }
     print("| model | " + " | ".join(f"k={k}" for k in range(1, 9)) + " | range |")
     print("|---|" + "---|" * 9)
@@ -163,18 +162,9 @@ def harmonics_table() -> None:
 
 
 def _mean_creep_forces(user: dict, vehicle: dict) -> tuple:
-    user = {
-        **user,
-        "track": {"rails": 2, "bays": 20},
-        "vehicle": vehicle,
-        "run": {"speed_m_per_s": 40.0, "record_every": 5},
-    }
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        sim = Simulation(resolve_case(user))
-    out = sim.run(0.1)
-    sel = out["time_s"] > 0.03
-    return tuple(float(out[c][sel, 0].mean()) for c in ("longitudinal_force_n", "lateral_force_n"))
+    run = {"speed_m_per_s": 40.0, "record_every": 5}
+    over = {"track": {"rails": 2, "bays": 20}, "vehicle": vehicle, "run": run}
+    return mean_creep_forces(merge_tables(user, over))
 
 
 def tangential_table() -> None:
@@ -187,8 +177,8 @@ def tangential_table() -> None:
             "preset": "paper",
             "rail": {**paper, "residual_flexibility": True},
         },
-        "standard (modes alone)": {"preset": "standard"},
-        "standard + R": {"preset": "standard", "rail": {"residual_flexibility": True}},
+        "standard (modes alone)": modes_only_standard({}),
+        "standard + R": modes_only_standard({"rail": {"residual_flexibility": True}}),
     }
     print("| model | yawed: lateral | driven: longitudinal |")
     print("|---|---|---|")
@@ -232,19 +222,25 @@ def cost_table(repeats: int = 3, duration_s: float = 0.05) -> None:
     print()
 
 
-def write_references() -> None:
-    """Every bar case with both reference models, stored with what made them."""
-    out: dict = {
-        "command": "nice python docs/residual_kernel.py references",
-        "made": datetime.date.today().isoformat(),
-        "machine": f"{platform.machine()}, {platform.system()}",
-        "models": REFERENCE_MODELS,
-        # the 4x reference is four times these: a standard preset of other modes needs new ones
-        "standard_harmonics": {name: highest_harmonics(case) for name, case in BAR_CASES.items()},
-    }
+def write_references(only: list) -> None:
+    """Every bar case with both reference models, stored with what made them; with case names
+    ``only``, those cases alone, merged into the stored file (the other cases kept as stored)."""
+    names = only or list(BAR_CASES)
+    out: dict = json.loads(REFERENCES.read_text()) if only else {}
+    out.update(
+        {
+            "command": "nice python docs/residual_kernel.py references",
+            "made": datetime.date.today().isoformat(),
+            "machine": f"{platform.machine()}, {platform.system()}",
+            "models": REFERENCE_MODELS,
+        }
+    )
+    # the 4x reference is four times these: a standard preset of other modes needs new ones
+    harmonics = out.setdefault("standard_harmonics", {})
+    harmonics.update({name: highest_harmonics(BAR_CASES[name]) for name in names})
     for name in REFERENCE_MODELS:
         t0 = time.perf_counter()
-        out[name] = standard_bars(name)
+        out.setdefault(name, {}).update(standard_bars(name, only=names))
         print(f"{name}: {time.perf_counter() - t0:.0f} s wall", flush=True)
     REFERENCES.parent.mkdir(exist_ok=True)
     REFERENCES.write_text(json.dumps(out, indent=1) + "\n")
@@ -308,6 +304,14 @@ def render_blocks(output: dict) -> dict:
         v, r = std[name][channel], [ref[name][channel] for ref in refs]
         rel = ", ".join(f"{100 * (v / x - 1):+.2f} %" for x in r)
         rows.append(f"| {label} | {v:.0f} | {r[0]:.0f} | {r[1]:.0f} | {rel} |")
+    growth = [std["corrugation_growth"]] + [ref["corrugation_growth"] for ref in refs]
+    for i, wavelength in enumerate(growth[0]["wavelength_mm"]):
+        v, r = growth[0]["growth_db_per_1e6"][i], [g["growth_db_per_1e6"][i] for g in growth[1:]]
+        rel = ", ".join(f"{100 * (v / x - 1):+.1f} %" for x in r)
+        rows.append(
+            f"| corrugation growth, {wavelength:.1f} mm [dB per 10^6 passages] | {v:.1f} | "
+            f"{r[0]:.1f} | {r[1]:.1f} | {rel} |"
+        )
     return {"bars": "\n".join(rows)}
 
 
@@ -336,7 +340,7 @@ elif __name__ == "__main__":
     if "cost" in which:
         cost_table()
     if "references" in which:
-        write_references()
+        write_references([name for name in which if name in BAR_CASES])
     if "bars" in which:
         bars_table()
     print(f"wall {time.perf_counter() - t0:.0f} s")
