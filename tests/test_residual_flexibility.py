@@ -401,9 +401,14 @@ def test_the_key_is_false_in_the_paper_preset_true_in_the_standard_and_gives_the
     # naming the key before any work
     with pytest.raises(CaseError, match=r"track.bays = 6: expected more than 6 with rail.resid"):
         build_model(resolve_case({**small, "track": {"bays": 6}, "rail": case["rail"]}))
-    # the receptance's cyclic split does not carry the equivalent pads: refused, naming the key
-    with pytest.raises(CaseError, match="rail.residual_flexibility = true"):
-        track_receptance(case, [100.0], 0.3, method="cyclic")
+    # the receptance's cyclic split carries the equivalent pads per Bloch index: the same
+    # receptance as the assembled system, to round-off (1e-10, as
+    # tests/test_receptance.py's equality; measured 1e-13)
+    cyclic, direct = (
+        track_receptance(case, [100.0, 1070.0], 0.3, method=m)["point_receptance_m_per_n"]
+        for m in ("cyclic", "direct")
+    )
+    assert np.abs(cyclic - direct).max() < 1e-10 * np.abs(direct).min()
 
 
 # ---------------------------------------------------------------------------------------------
