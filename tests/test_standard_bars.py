@@ -127,10 +127,10 @@ def test_the_corrugation_growth_is_clearly_measurable(standard):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="the bar fails (docs/residual-flexibility.md, 'What is open'): with R the time "
-    "domain's dynamic contact force at the pinned-pinned wavelength is 2.4 times that of the "
-    "modes alone, so the growth there is 4.9 times the 40 kHz reference's; against the 4x + R "
-    "reference the preset's step lays the work half a step late (-9 %)",
+    reason="the bar fails (docs/residual-flexibility.md, 'What is open'): the case's "
+    "sinusoids sit on harmonics of the bay, where the sleeper-passing force's own wear adds to "
+    "the roughness's and R and the 40 kHz modes disagree on it; off them the references agree "
+    "and the preset's 9e-5 s step leaves the growth 20-30 % low",
 )
 @pytest.mark.parametrize("reference", REFERENCES)
 def test_corrugation_growth_at_the_peak_band_within_5_percent(standard, reference):

@@ -145,10 +145,10 @@ def corrugation_settings(case: dict, speeds_m_per_s: Optional[Sequence[float]] =
     if case["rail"]["residual_flexibility"]:
         warnings.warn(
             "rail.residual_flexibility = true (the standard preset's): corrugation growth rates "
-            "with R fail their accuracy bar, the moving wheel's dynamic contact force through R "
-            "near 1 kHz being well above the converged modes' (docs/residual-flexibility.md, "
-            '"The accuracy bars"); for the validated model set preset = "paper", or '
-            "rail.residual_flexibility = false with modes to twice V / min_wavelength_m",
+            "with R do not meet their accuracy bar yet, at the preset's step well below the "
+            'converged models\' (docs/residual-flexibility.md, "The accuracy bars"); for the '
+            'validated model set preset = "paper", or rail.residual_flexibility = false with '
+            "modes to twice V / min_wavelength_m",
             ResidualGrowthWarning,
             stacklevel=2,
         )
