@@ -187,6 +187,18 @@ def _foot_per_head(model, residual: dict, x_m: np.ndarray, rail: int) -> np.ndar
     return np.ascontiguousarray(foot.transpose(0, 2, 1).reshape(-1, x_m.size))
 
 
+def _residual_head_terms(model, residual: dict, x_exc, x_resp, rail: int) -> tuple:
+    """R's head terms of both methods: ``r(x)`` at the excitations and the responses
+    (``_foot_per_head``, (6 n_seats, n)) and the head's motion that bypasses the coordinates,
+    ``R_hh(x_resp - x_exc) - r_exc^T K_eff r_resp`` (n_exc, n_resp)."""
+    r_exc = _foot_per_head(model, residual, x_exc, rail)
+    r_resp = _foot_per_head(model, residual, x_resp, rail)
+    d = wrap_distance(x_resp[:, None] - x_exc[None, :], model.length_m)
+    _, head = head_coupling(model.residual, d.ravel())
+    direct = head.reshape(d.shape).T - r_exc.T @ residual["pad_stiffness"] @ r_resp
+    return r_exc, r_resp, direct
+
+
 def _complex_cyclic_coordinates(basis: ModalBasis):
     """The rail modes as travelling-wave coordinates, or None when the basis is not made of
     cyclic sine/cosine pairs.
@@ -351,21 +363,14 @@ def _cyclic_receptance(model, freq, x_exc, x_resp, rail):
         # on the coordinates, and -r^T (K_eff + i w C_eff) B and R_hh on the head's motion,
         # the seat vectors taken to Bloch components by the same unitary transform
         residual = _dense_residual_pads(model)
-        r_exc = _foot_per_head(model, residual, x_exc, rail)  # (6 n_seats, n_exc)
-        r_resp = _foot_per_head(model, residual, x_resp, rail)
+        r_exc, r_resp, direct = _residual_head_terms(model, residual, x_exc, x_resp, rail)
         k_eff, c_eff = residual["pad_stiffness"], residual["pad_damping"]
         bloch = _seat_bloch(k_eff @ r_exc, n_b, n_s)  # (n_b, n_s, 6, n_exc)
         forces -= np.einsum("bsna,bsae->bne", bh, bloch)
-        for pads, sign in ((k_eff, 1.0), (c_eff, 0.0)):
-            g = _seat_bloch(pads @ r_resp, n_b, n_s)  # (n_b, n_s, 6, n_resp)
-            term = -np.einsum("bsar,bsam->brm", np.conj(g), b)
-            if sign:
-                rows += term
-            else:
-                rows_c = term
-        d = wrap_distance(x_resp[:, None] - x_exc[None, :], length)
-        _, head_hh = head_coupling(model.residual, d.ravel())
-        direct = head_hh.reshape(d.shape).T - r_exc.T @ k_eff @ r_resp  # (n_exc, n_resp)
+        # the Bloch components of K_eff r and C_eff r at the responses: (n_b, n_s, 6, n_resp)
+        g_k, g_c = (_seat_bloch(pads @ r_resp, n_b, n_s) for pads in (k_eff, c_eff))
+        rows = rows - np.einsum("bsar,bsam->brm", np.conj(g_k), b)
+        rows_c = -np.einsum("bsar,bsam->brm", np.conj(g_c), b)
     out = np.empty((freq.size, x_exc.size, x_resp.size), dtype=complex)
     batch = max(1, int(4.0e6 // (n_b * nb * nb)))
     for start in range(0, freq.size, batch):
@@ -497,8 +502,7 @@ def receptance_matrix(
     if residual is not None:
         # R's part of the head force: through the equivalent pads onto the coordinates, and
         # directly onto the head's motion (_residual_terms)
-        r_exc = _foot_per_head(model, residual, x_exc, rail)  # (6 n_seats, n_exc)
-        r_resp = _foot_per_head(model, residual, x_resp, rail)  # (6 n_seats, n_resp)
+        r_exc, r_resp, direct = _residual_head_terms(model, residual, x_exc, x_resp, rail)
         b_all, k_eff, c_eff = (
             residual[key] for key in ("seat_motion", "pad_stiffness", "pad_damping")
         )
@@ -506,9 +510,6 @@ def receptance_matrix(
         # -r^T K_eff B and -r^T C_eff B: the head's motion per coordinate and per its rate
         rows_k = rows - r_resp.T @ k_eff @ b_all
         rows_c = -(r_resp.T @ c_eff @ b_all)
-        d = wrap_distance(x_resp[:, None] - x_exc[None, :], model.length_m)
-        _, head = head_coupling(model.residual, d.ravel())
-        direct = head.reshape(d.shape).T - r_exc.T @ k_eff @ r_resp  # (n_exc, n_resp)
     out = np.empty((freq.size, x_exc.size, x_resp.size), dtype=complex)
     # Frequencies in batches: about 32 MB of dynamic-stiffness matrices at a time.
     batch = max(1, int(2.0e6 // (n * n)))
