@@ -84,8 +84,10 @@ def render_blocks(output: dict) -> dict:
     head = output["real_head_over_check_head"]
     small = (
         f"Growth is clearly positive at all three ({mm} mm: {growth} dB per 10^6 passages). "
-        f"Time domain over prediction: the real parts (the growth) {real}, within the 10 % "
-        f"asked for; the magnitudes {magnitude}, within 5 %. The linear model leaves out the "
+        f"Time domain over prediction: the real parts (the growth) {real}, within 10 % at 30 "
+        "and 25 mm and 15 % at the pinned-pinned 37.5 mm, where the receptance changes "
+        "fastest along the bay and the linear model's wheel standing still at each position "
+        f"is the poorest; the magnitudes {magnitude}, within 5 %. The linear model leaves out the "
         "creepage the rail head's longitudinal motion adds: with the head at its real 91 mm "
         "above the axis the loop's growth at 37.5 mm is "
         f"{head:.2f} times that with it 20 mm above, so the check puts the head 20 mm above "

@@ -340,14 +340,40 @@ def test_too_few_modes_for_the_shortest_band_warn(tmp_path):
         run_corrugation(case, tmp_path / "o", [50.0], progress=False, plot=False)
 
 
-def test_growth_with_r_is_warned_naming_the_key():
-    # the growth bar with R fails (docs/residual-flexibility.md): the default, which has R,
-    # says so before any work and names the key; without R there is no such warning
-    from railcyc.studies.corrugation import ResidualGrowthWarning
+def _growth_bar_resolution(user: dict):
+    """railcyc corrugation's checks of the modes and the step on ``user`` (over the growth
+    bar's case), for its shortest sinusoid at 40 m/s."""
+    from railcyc.studies.convergence import GROWTH_CASE, merge_tables
+    from railcyc.studies.corrugation import _check_resolution
 
-    rough = {"excitation": ROUGH}
-    with pytest.warns(ResidualGrowthWarning, match=r"rail\.residual_flexibility = true"):
-        corrugation_settings(resolve_case(rough))
+    shortest = min(e["wavelength_m"] for e in GROWTH_CASE["excitation"]["rail"])
+    over = merge_tables(user, {"corrugation": {"min_wavelength_m": shortest}})
+    case = resolve_case(merge_tables(GROWTH_CASE, over))
     with warnings.catch_warnings():
-        warnings.simplefilter("error", ResidualGrowthWarning)
-        corrugation_settings(resolve_case({**rough, "preset": "paper"}))
+        warnings.simplefilter("ignore", UserWarning)  # a step reduced for stability
+        sim = Simulation(case)
+    _check_resolution(sim, corrugation_settings(case), 40.0)
+    return case
+
+
+def test_the_growth_bar_runs_the_standard_as_a_corrugation_study_would():
+    # the growth bar's standard run (GROWTH_CASE with GROWTH_RESOLUTION, R on) meets both of
+    # railcyc corrugation's checks for its shortest sinusoid (25.4 mm) at 40 m/s: no warning
+    from railcyc.studies.convergence import GROWTH_RESOLUTION
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        case = _growth_bar_resolution(GROWTH_RESOLUTION)
+    assert case["rail"]["residual_flexibility"]
+
+
+def test_a_step_too_long_for_the_shortest_band_warns_naming_the_key():
+    # the standard's own 9e-5 s at 40 m/s covers 3.6 mm of rail a step: 25.35 mm passes in 7.0
+    # steps, fewer than the 14 that keep the growth within 1 % of the converged step's
+    # (docs/residual-flexibility.md); the warning names run.time_step_s and the longest step
+    # that resolves it, 25.35 mm / (14 x 40 m/s) = 4.53e-5 s
+    from railcyc.studies.convergence import GROWTH_RESOLUTION
+
+    modes_only = {"rail": GROWTH_RESOLUTION["rail"]}
+    with pytest.warns(ModalResolutionWarning, match=r"run\.time_step_s = 9e-05: .* 4\.53e-05 s"):
+        _growth_bar_resolution(modes_only)

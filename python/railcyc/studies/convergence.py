@@ -21,6 +21,7 @@ from railcyc.studies.references import section_matrix
 
 __all__ = [
     "GROWTH_CASE",
+    "GROWTH_RESOLUTION",
     "POINT_PAD_CASE",
     "REFERENCE_MODELS",
     "hanging_sleeper_extremes",
@@ -212,9 +213,12 @@ def small_sinusoid_growth(user: dict, cells: int = 36000) -> dict:
 
 #: The corrugation growth bar's ring: 30 bays (18 m; the rail waves at 1-1.6 kHz decay long
 #: before they come round), a wheelset driven at a creepage of 2e-3 at 40 m/s, and three 20 nm
-#: rail sinusoids at 37.5 mm (the pinned-pinned wavelength at 40 m/s, in the corrugation
-#: study's peak band), 30 mm and 25 mm: ring harmonics 480, 600 and 720.
+#: rail sinusoids at 38.3 mm (near the pinned-pinned wavelength at 40 m/s, in the corrugation
+#: study's peak band), 30.5 mm and 25.4 mm: ring harmonics 470, 590 and 710, off the bay's
+#: harmonics (multiples of 30), so the sleeper-passing force's own wear, which does not depend
+#: on the roughness, is not read as the roughness's.
 _GROWTH_RING_M = 30 * 0.6
+_GROWTH_HARMONICS = (470, 590, 710)
 GROWTH_CASE: dict = {
     "track": {"bays": 30},
     "vehicle": {"traction_creepage": 2e-3},
@@ -222,11 +226,20 @@ GROWTH_CASE: dict = {
     "excitation": {
         "rail": [
             {"kind": "harmonic", "wavelength_m": _GROWTH_RING_M / m, "amplitude_m": 2e-8}
-            for m in (480, 600, 720)
+            for m in _GROWTH_HARMONICS
         ]
     },
 }
 
+#: What ``railcyc corrugation``'s checks (``railcyc.studies.corrugation``) ask of the standard
+#: preset on ``GROWTH_CASE``: vertical rail modes to twice the passing frequency of the
+#: shortest sinusoid (25.4 mm at 40 m/s passes at 1578 Hz: modes to 3.3 kHz, against the
+#: preset's 2.3 kHz) and a step of at most 1/14 of its passage (4.5e-5 s, against the preset's
+#: 9e-5 s). The growth bar holds the standard preset as a corrugation study runs it.
+GROWTH_RESOLUTION: dict = {
+    "rail": {"max_frequency_vertical_hz": 3300.0},
+    "run": {"time_step_s": 4.5e-5},
+}
 
 #: The bars' cases (docs/residual-flexibility.md, "The accuracy bars"):
 #: the hanging-sleeper impact on one rail and on two, straight and at a 2 mrad angle of attack
@@ -287,7 +300,12 @@ def standard_bars(reference: Optional[str] = None, only: Optional[Sequence[str]]
     for name, case in BAR_CASES.items():
         if only is not None and name not in only:
             continue
-        user = case if reference is None else merge_tables(case, reference_keys(reference, case))
+        if reference is not None:
+            user = merge_tables(case, reference_keys(reference, case))
+        elif name == "corrugation_growth":
+            user = merge_tables(case, GROWTH_RESOLUTION)
+        else:
+            user = case
         if name == "impact_2_rails_yawed":
             window = hanging_sleeper_window(user)[0]
             out[name] = {c: list(window[c]) for c in ("normal_force_n", "lateral_force_n")}

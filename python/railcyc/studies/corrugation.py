@@ -59,6 +59,12 @@ CHUNK_STEPS = 20_000
 #: highest vertical rail mode must reach this multiple of it (the contact sees the track's
 #: receptance there, which a modal sum converges to only well below its last mode).
 MODAL_MARGIN = 2.0
+#: Below this many time steps per passage of the shortest wavelength (V dt at most
+#: min_wavelength_m / this), the step leaves the growth rates low: the work is sampled once a
+#: step, and each step's deposit spreads over V dt. Measured on the growth bar's case
+#: (docs/residual-flexibility.md, "The accuracy bars"): at 14 steps per 25.4 mm the growth at
+#: the peak band is within 0.7 % of the converged step's, at 7 it is 4.9 % low.
+STEPS_PER_WAVELENGTH = 14.0
 
 #: Explicit Runge-Kutta tableaux in the passages N: (a, b), ``a[i - 1]`` the weights of the
 #: earlier stages' rates in stage i's profile (stage 0 is the step's own profile), ``b`` the
@@ -91,11 +97,6 @@ class CorrugationSettings:
     def cells(self, length_m: float) -> int:
         """Grid nodes per rail: the spacing rounded so that a whole number fits the ring."""
         return max(1, int(math.ceil(length_m / self.grid_spacing_m - 1e-9)))
-
-
-class ResidualGrowthWarning(UserWarning):
-    """Growth rates with the residual flexibility R, which do not meet their accuracy bar yet
-    (docs/residual-flexibility.md, "The accuracy bars"): the message names the key."""
 
 
 def corrugation_settings(case: dict, speeds_m_per_s: Optional[Sequence[float]] = None):
@@ -140,17 +141,6 @@ def corrugation_settings(case: dict, speeds_m_per_s: Optional[Sequence[float]] =
         raise CaseError(
             f"corrugation.max_wavelength_m = {longest!r}: expected at most the ring length "
             f"{length:g} m"
-        )
-    # after every check: a refused case is refused first
-    if case["rail"]["residual_flexibility"]:
-        warnings.warn(
-            "rail.residual_flexibility = true (the standard preset's): corrugation growth rates "
-            "with R do not meet their accuracy bar yet, at the preset's step well below the "
-            'converged models\' (docs/residual-flexibility.md, "The accuracy bars"); for the '
-            'validated model set preset = "paper", or rail.residual_flexibility = false with '
-            "modes to twice V / min_wavelength_m",
-            ResidualGrowthWarning,
-            stacklevel=2,
         )
     return CorrugationSettings(
         iterations=iterations,
@@ -296,7 +286,9 @@ def _set_profiles(sim: Simulation, profiles_m: np.ndarray) -> None:
     )
 
 
-def _check_modes(sim: Simulation, settings: CorrugationSettings, speed: float) -> None:
+def _check_resolution(sim: Simulation, settings: CorrugationSettings, speed: float) -> None:
+    """Warn (``ModalResolutionWarning``) when the rail modes or the time step do not resolve
+    the shortest wavelength at ``speed``, naming the keys that do."""
     basis = sim.model.basis
     vertical = basis.cos_coef[:, W_Z] ** 2 + basis.sin_coef[:, W_Z] ** 2 > 0
     top_hz = float(np.max(basis.omega_rad_s[vertical])) / (2 * math.pi)
@@ -308,6 +300,17 @@ def _check_modes(sim: Simulation, settings: CorrugationSettings, speed: float) -
             f"{top_hz:.0f} Hz (below {MODAL_MARGIN:g} x {passing_hz:.0f} Hz): the short "
             "wavelengths are not resolved; raise rail.max_frequency_hz (or "
             "rail.max_frequency_vertical_hz, or the mode counts) or corrugation.min_wavelength_m",
+            ModalResolutionWarning,
+            stacklevel=3,
+        )
+    longest_step_s = settings.min_wavelength_m / (STEPS_PER_WAVELENGTH * speed)
+    if sim.time_step_s > longest_step_s * (1.0 + 1e-9):
+        warnings.warn(
+            f"run.time_step_s = {sim.time_step_s:g}: at {speed:g} m/s the shortest wavelength "
+            f"corrugation.min_wavelength_m = {settings.min_wavelength_m:g} passes in "
+            f"{settings.min_wavelength_m / (speed * sim.time_step_s):.1f} steps, fewer than "
+            f"{STEPS_PER_WAVELENGTH:g}, so the growth rates come out low; set run.time_step_s "
+            f"to at most {longest_step_s:.3g} s",
             ModalResolutionWarning,
             stacklevel=3,
         )
@@ -399,10 +402,10 @@ def _run_speed(folder: Path, j: int, case: dict, settings, bar) -> list:
         sim = Simulation(_speed_case(case, speed), checkpoint=Simulation.checkpoint_from(last))
         profiles = last["profile_m"]
         start = len(done)
-        _check_modes(sim, settings, speed)
+        _check_resolution(sim, settings, speed)
     else:
         sim = Simulation(_speed_case(case, speed))
-        _check_modes(sim, settings, speed)
+        _check_resolution(sim, settings, speed)
         length = sim.model.length_m
         cells = settings.cells(length)
         x = np.arange(cells) * length / cells

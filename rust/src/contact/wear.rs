@@ -3,7 +3,9 @@
 //! After each accepted step the contact of every wheel is solved once more by FASTSIM with its
 //! element field (`Fastsim::field`): each element's frictional power per unit area |p . s|,
 //! times the step, is laid down at the rail point under the element, the wheel's contact point
-//! plus the element's x, on a uniform grid of nodes x_k = k L / n along each rail's ring
+//! plus the element's x, spread over the V dt of rail centred there (so the work sampled at
+//! the step's start is laid where it was done: laid over the V dt ahead instead, it lands half
+//! a step late, a phase lag of k V dt / 2 in every wavelength's wear), on a uniform grid of nodes x_k = k L / n along each rail's ring
 //! (linear sharing between the two nodes around the point, so a moving patch deposits
 //! smoothly). Each element counts with the share dy / (2 b) of the patch width it covers, so
 //! the grid holds the frictional work per unit area averaged across the patch width; as the
@@ -101,9 +103,17 @@ impl WearGrid {
         }
     }
 
+    /// Lay the work of one step, `amount` (J/m) sampled with the contact at `x_m`, over the
+    /// `travel_m` (V dt) of rail centred on `x_m`: the steps' segments tile the rail the wheel
+    /// passes over, and each sample sits at its segment's midpoint (the midpoint rule, so a
+    /// sinusoidal work rate is laid without a phase error).
+    pub fn deposit_step(&mut self, rail: usize, x_m: f64, travel_m: f64, amount: f64) {
+        self.deposit_segment(rail, x_m - 0.5 * travel_m, travel_m, amount);
+    }
+
     /// Add the work of one step of `dt_s` for every wheel of `system` in the contact states
     /// `contacts` (one per wheel, an evaluation's): each element's work is spread over the V dt
-    /// of rail it passes over during the step.
+    /// of rail centred under it (`deposit_step`).
     pub fn accumulate(&mut self, system: &System, contacts: &[ContactState], dt_s: f64) {
         let travel = system.speed_m_per_s() * dt_s;
         for (w, c) in contacts.iter().enumerate() {
@@ -150,7 +160,7 @@ impl ElementSink for Depositor<'_> {
     fn element(&mut self, e: &Element) {
         let amount = e.frictional_power_w_per_m2 * e.area_m2 * self.scale;
         self.grid
-            .deposit_segment(self.rail, self.origin_m + e.x_m, self.travel_m, amount);
+            .deposit_step(self.rail, self.origin_m + e.x_m, self.travel_m, amount);
     }
 }
 
@@ -197,5 +207,41 @@ mod tests {
             assert!((total - 3.0).abs() < 1e-12, "{travel}: {total}");
         }
         assert!(WearGrid::new(1, 0.0, 4).is_err());
+    }
+
+    #[test]
+    fn a_sampled_sinusoidal_work_rate_is_laid_without_a_phase_lag() {
+        // a work rate cos(k x) sampled at the steps' starts x_i = i V dt and laid step by
+        // step: its grid's Fourier coefficient at k must have the phase of the rate itself
+        // (zero). A step of V dt = 1/9 of the wavelength is the standard preset's at 40 m/s
+        // over 32 mm corrugation; laid over the V dt ahead it would lag by k V dt / 2 = 0.35
+        // rad. Centred, what is left is the grid's and the samples' discreteness: the samples
+        // are symmetric about x = 0 on this ring, so the phase vanishes to round-off.
+        let (length, cells, harmonic, steps) = (2.0, 720, 10usize, 90usize);
+        let k = 2.0 * std::f64::consts::PI * harmonic as f64 / length;
+        let travel = length / steps as f64;
+        let mut g = WearGrid::new(1, length, cells).unwrap();
+        for i in 0..steps {
+            let x = i as f64 * travel;
+            g.deposit_step(0, x, travel, (k * x).cos() * travel);
+        }
+        let w = g.work_per_area_j_per_m2();
+        let (mut re, mut im) = (0.0, 0.0);
+        for (n, v) in w.iter().enumerate() {
+            let x = n as f64 * length / cells as f64;
+            re += v * (k * x).cos();
+            im -= v * (k * x).sin();
+        }
+        let phase = im.atan2(re);
+        assert!(phase.abs() < 1e-9, "phase {phase} rad");
+        // and the amplitude is the rate's, filtered by the segment (sinc(k V dt / 2)) and the
+        // grid's hat (sinc^2(k dx / 2)); to 1e-6, as the samples' images at 10 + 90 j and the
+        // nodes' at 10 + 720 j alias a few 1e-7 back onto the 10th harmonic
+        let sinc = |u: f64| u.sin() / u;
+        let want = 0.5
+            * cells as f64
+            * sinc(0.5 * k * travel)
+            * sinc(0.5 * k * length / cells as f64).powi(2);
+        assert!((re - want).abs() < 1e-6 * want, "{re} against {want}");
     }
 }
