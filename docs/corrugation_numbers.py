@@ -358,9 +358,12 @@ def render_blocks(output: dict) -> dict:
     steps = ", ".join(
         f"{s['time_step_s']:.2g} s at {s['speed_m_per_s']:g} m/s" for s in study["speeds"]
     )
+    if len({s["time_step_s"] for s in study["speeds"]}) == 1:
+        why = "the case's `run.time_step_s` at every speed, which the corrugation checks ask for"
+    else:
+        why = "the stability check shortens the case's step where the creep damping asks for it"
     cost = (
-        f"The time steps are {steps} (the stability check shortens the default where the "
-        "creep damping asks for it, with a warning). The whole study took "
+        f"The time steps are {steps} ({why}). The whole study took "
         f"{study['wall_s'] / 60:.1f} min of wall time ({study['cpu_s'] / 60:.1f} min of "
         f'CPU){measured}; with `scheme = "euler"` ({study_euler["wear_laps_per_speed"]} wear '
         f"laps per speed) it took {study_euler['cpu_s'] / 60:.1f} min of CPU, and its peak "
