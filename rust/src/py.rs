@@ -19,6 +19,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::contact::fastsim::{Fastsim, TractionBound};
+use crate::contact::geometry::{GeometryColumns, WheelGeometry};
 use crate::contact::hertz::HertzLaw;
 use crate::contact::profile::PeriodicProfile;
 use crate::error::KernelError;
@@ -316,6 +317,7 @@ fn check_spec_keys(spec: &Bound<'_, PyAny>) -> PyResult<()> {
         ("vehicle", VehicleSpec::KEYS),
         ("contact", ContactSpec::KEYS),
         ("rail_profile", ProfileSpec::KEYS),
+        ("contact_geometry", GeometrySpec::KEYS),
         ("wheel_profile", ProfileSpec::KEYS),
         ("probes", ProbeSpec::KEYS),
         ("residual", ResidualSpec::KEYS),
@@ -337,6 +339,7 @@ fn spec_keys() -> Vec<(&'static str, Vec<&'static str>)> {
         ("VehicleSpec", VehicleSpec::KEYS.to_vec()),
         ("ContactSpec", ContactSpec::KEYS.to_vec()),
         ("ProfileSpec", ProfileSpec::KEYS.to_vec()),
+        ("GeometrySpec", GeometrySpec::KEYS.to_vec()),
         ("ProbeSpec", ProbeSpec::KEYS.to_vec()),
         ("ResidualSpec", ResidualSpec::KEYS.to_vec()),
     ]
@@ -570,7 +573,61 @@ impl ContactSpec {
             poisson_ratio: self.poisson_ratio,
             friction_coefficient: self.friction_coefficient,
             creep_max_frequency_hz: self.creep_max_frequency_hz,
+            geometry: vec![],
         })
+    }
+}
+
+spec! {
+    /// The contact geometry of one wheel on its rail
+    /// (`railcyc.model.contact_geometry.kernel_geometry_spec`, docs/wheel-rail-geometry.md).
+    struct GeometrySpec<'py> {
+        side: f64,
+        lateral_m: PyReadonlyArray1<'py, f64>,
+        rail_lateral_m: PyReadonlyArray1<'py, f64>,
+        height_m: PyReadonlyArray1<'py, f64>,
+        wheel_lateral_m: PyReadonlyArray1<'py, f64>,
+        rolling_radius_m: PyReadonlyArray1<'py, f64>,
+        contact_angle_rad: PyReadonlyArray1<'py, f64>,
+        lift_m: PyReadonlyArray1<'py, f64>,
+        hertz_constant_n_per_m1_5: PyReadonlyArray1<'py, f64>,
+        semi_axis_rolling_m: PyReadonlyArray1<'py, f64>,
+        semi_axis_lateral_m: PyReadonlyArray1<'py, f64>,
+        jumps: Vec<usize>,
+        reference_force_n: f64,
+        reference_radius_m: f64,
+    }
+}
+
+impl GeometrySpec<'_> {
+    fn build(&self, w: usize, poisson_ratio: f64) -> PyResult<WheelGeometry> {
+        let name = format!("contact_geometry[{w}]");
+        let n = (self.lateral_m.len(), "n_rows");
+        let col = |key: &str, a: &PyReadonlyArray1<f64>| vector(&format!("{name}.{key}"), a, n);
+        let columns = GeometryColumns {
+            lateral_m: col("lateral_m", &self.lateral_m)?,
+            rail_lateral_m: col("rail_lateral_m", &self.rail_lateral_m)?,
+            height_m: col("height_m", &self.height_m)?,
+            wheel_lateral_m: col("wheel_lateral_m", &self.wheel_lateral_m)?,
+            rolling_radius_m: col("rolling_radius_m", &self.rolling_radius_m)?,
+            contact_angle_rad: col("contact_angle_rad", &self.contact_angle_rad)?,
+            lift_m: col("lift_m", &self.lift_m)?,
+            hertz_constant_n_per_m1_5: col(
+                "hertz_constant_n_per_m1_5",
+                &self.hertz_constant_n_per_m1_5,
+            )?,
+            semi_axis_rolling_m: col("semi_axis_rolling_m", &self.semi_axis_rolling_m)?,
+            semi_axis_lateral_m: col("semi_axis_lateral_m", &self.semi_axis_lateral_m)?,
+        };
+        Ok(WheelGeometry::new(
+            &name,
+            self.side,
+            columns,
+            &self.jumps,
+            self.reference_force_n,
+            self.reference_radius_m,
+            poisson_ratio,
+        )?)
     }
 }
 
@@ -804,6 +861,9 @@ spec! {
         start_position_m: f64,
         rail_profile: ProfilesSpec<'py>,
         wheel_profile: ProfilesSpec<'py>,
+        /// The contact geometry of every wheel from the profiles; empty: none.
+        #[pyo3(default)]
+        contact_geometry: Vec<GeometrySpec<'py>>,
         #[pyo3(default)]
         probes: Vec<ProbeSpec<'py>>,
         /// The static problem (the rail adds nothing to the creepages).
@@ -836,12 +896,19 @@ impl SystemSpec<'_> {
             .enumerate()
             .map(|(i, p)| p.build(i, &subs, n_seats))
             .collect::<PyResult<Vec<_>>>()?;
+        let mut contact = self.contact.build()?;
+        contact.geometry = self
+            .contact_geometry
+            .iter()
+            .enumerate()
+            .map(|(w, g)| g.build(w, contact.poisson_ratio))
+            .collect::<PyResult<Vec<_>>>()?;
         let mut system = System::new(
             self.rails.build()?,
             subs,
             self.pad.build()?,
             self.vehicle.build()?,
-            self.contact.build()?,
+            contact,
             self.speed_m_per_s,
             self.gravity_m_per_s2,
             self.start_position_m,
@@ -1053,7 +1120,7 @@ impl PySimulation {
     }
 
     /// Advance `steps` steps with the GIL released; returns (time_s, wheel records
-    /// (n_records, n_wheels, 7) in the order of WHEEL_CHANNELS, probe records
+    /// (n_records, n_wheels, channels) in the order of WHEEL_CHANNELS, probe records
     /// (n_records, n_probes)).
     #[allow(clippy::type_complexity)]
     fn run<'py>(
@@ -1261,4 +1328,11 @@ contact_states! {
     spin_creepage_per_m => |c| c.creepages[2],
     rail_displacement_at_contact_m => |c| c.rail_displacement_m,
     wheel_displacement_m => |c| c.wheel_displacement_m,
+    contact_on_rail_m => |c| c.geometry.map_or(f64::NAN, |g| g.rail_lateral_m),
+    contact_on_wheel_m => |c| c.geometry.map_or(f64::NAN, |g| g.wheel_lateral_m),
+    contact_angle_rad => |c| c.geometry.map_or(f64::NAN, |g| g.contact_angle_rad),
+    rolling_radius_m => |c| c.geometry.map_or(f64::NAN, |g| g.rolling_radius_m),
+    track_lateral_force_n => |c| c.geometry.map_or(f64::NAN, |g| g.lateral_force_n),
+    track_vertical_force_n => |c| c.geometry.map_or(f64::NAN, |g| g.vertical_force_n),
+    lateral_position_m => |c| c.geometry.map_or(f64::NAN, |g| g.lateral_m),
 }

@@ -225,6 +225,21 @@ impl HertzLaw {
         })
     }
 
+    /// From K_H and the semi-axes per cube root of the normal force, unchecked: the contact
+    /// geometry's rows (`crate::contact::geometry`), checked when their table is built.
+    #[inline]
+    pub fn from_parts(
+        hertz_constant_n_per_m1_5: f64,
+        rolling_per_cbrt_force: f64,
+        lateral_per_cbrt_force: f64,
+    ) -> Self {
+        HertzLaw {
+            hertz_constant_n_per_m1_5,
+            rolling_per_cbrt_force,
+            lateral_per_cbrt_force,
+        }
+    }
+
     pub fn hertz_constant_n_per_m1_5(&self) -> f64 {
         self.hertz_constant_n_per_m1_5
     }

@@ -5,7 +5,7 @@ use crate::contact::wear::WearGrid;
 use crate::error::{KernelError, KernelResult};
 use crate::integrate::rk4::Rk4;
 use crate::system::statics::StaticOutcome;
-use crate::system::{ContactState, Rhs, System, Workspace};
+use crate::system::{ContactState, GeometryState, Rhs, System, Workspace};
 
 /// A displacement beyond this (m) at a wheel is a runaway: no track moves that far.
 pub const RUNAWAY_DISPLACEMENT_M: f64 = 0.05;
@@ -14,8 +14,10 @@ pub const RUNAWAY_DISPLACEMENT_M: f64 = 0.05;
 pub type WheelChannel = (&'static str, fn(&ContactState) -> f64);
 
 /// Channels recorded per wheel, in this order (forces on the wheel): the one list the records,
-/// their layout and the Python side's channel names (`_core.wheel_channels`) come from.
-pub const WHEEL_CHANNELS: [WheelChannel; 7] = [
+/// their layout and the Python side's channel names (`_core.wheel_channels`) come from. The
+/// last `GEOMETRY_CHANNELS` are the contact geometry's (0 without the profiles, where the
+/// Python side leaves them out).
+pub const WHEEL_CHANNELS: [WheelChannel; 13] = [
     ("contact_position_m", |c| c.position_m),
     ("normal_force_n", |c| c.normal_force_n),
     ("longitudinal_force_n", |c| c.forces.longitudinal_n),
@@ -23,9 +25,23 @@ pub const WHEEL_CHANNELS: [WheelChannel; 7] = [
     ("spin_moment_n_m", |c| c.forces.spin_moment_n_m),
     ("rail_displacement_at_contact_m", |c| c.rail_displacement_m),
     ("wheel_displacement_m", |c| c.wheel_displacement_m),
+    ("contact_on_rail_m", |c| geometry(c).rail_lateral_m),
+    ("contact_on_wheel_m", |c| geometry(c).wheel_lateral_m),
+    ("contact_angle_rad", |c| geometry(c).contact_angle_rad),
+    ("rolling_radius_m", |c| geometry(c).rolling_radius_m),
+    ("track_lateral_force_n", |c| geometry(c).lateral_force_n),
+    ("track_vertical_force_n", |c| geometry(c).vertical_force_n),
 ];
 
-/// Records of one chunk: `time_s[i]` and `wheel[(i * n_wheels + w) * 7 + c]`.
+/// The channels of `WHEEL_CHANNELS` that only the contact geometry of the profiles fills.
+pub const GEOMETRY_CHANNELS: usize = 6;
+
+/// A contact state's geometry, zeros without the profiles.
+fn geometry(c: &ContactState) -> GeometryState {
+    c.geometry.unwrap_or_default()
+}
+
+/// Records of one chunk: `time_s[i]` and `wheel[(i * n_wheels + w) * 13 + c]`.
 #[derive(Clone, Debug, Default)]
 pub struct Records {
     pub time_s: Vec<f64>,
@@ -254,6 +270,15 @@ impl Simulation {
                 }
             }
             out.wheel.extend_from_slice(&values);
+        }
+        if let Some((w, y, (lo, hi))) = self.system.outside_geometry(self.workspace.contacts()) {
+            return Err(KernelError::Diverged {
+                time_s: t,
+                quantity: format!(
+                    "the lateral position of wheel {w} relative to its rail, {y:.4e} m, left \
+                     its contact geometry's table ({lo:.4e} to {hi:.4e} m)"
+                ),
+            });
         }
         self.system.probe_values(
             &self.workspace,

@@ -12,6 +12,7 @@
 //! `statics.rs` (their factorisation, the solves and Newton's method).
 
 use crate::contact::fastsim::{ElementSink, Fastsim, TangentialForces};
+use crate::contact::geometry::{ContactPoint, WheelGeometry};
 use crate::contact::hertz::HertzLaw;
 use crate::contact::kalker::kalker_coefficients;
 use crate::contact::profile::PeriodicProfile;
@@ -59,6 +60,28 @@ pub struct Contact {
     /// The creep forces act on the rail modes up to this frequency (`crate::contact::creep_band`);
     /// infinity: every mode.
     pub creep_max_frequency_hz: f64,
+    /// The contact geometry of each wheel on its rail from the wheel and rail profiles
+    /// (`crate::contact::geometry`); empty: a cylindrical wheel on the crown, its contact
+    /// at the top of the rail (the model before the profiles, bit for bit).
+    pub geometry: Vec<WheelGeometry>,
+}
+
+/// What the contact geometry of the profiles gives a wheel at one instant (track frame).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct GeometryState {
+    /// The wheel's lateral position relative to its rail head (m).
+    pub lateral_m: f64,
+    /// The contact point's y from the rail's centre line, and from the wheel's taping line (m).
+    pub rail_lateral_m: f64,
+    pub wheel_lateral_m: f64,
+    pub contact_angle_rad: f64,
+    pub rolling_radius_m: f64,
+    /// The contact force on the wheel along y (Y) and z (Q), N.
+    pub lateral_force_n: f64,
+    pub vertical_force_n: f64,
+    /// The contact ellipse's semi-axes (rolling, lateral) and Kalker's coefficients.
+    pub semi_axes_m: (f64, f64),
+    pub coefficients: [f64; 3],
 }
 
 /// Everything the contact of one wheel gives at one instant (forces on the wheel).
@@ -70,6 +93,8 @@ pub struct ContactState {
     pub creepages: [f64; 3],
     pub rail_displacement_m: f64,
     pub wheel_displacement_m: f64,
+    /// With the profiles' geometry: the contact on it (None without).
+    pub geometry: Option<GeometryState>,
 }
 
 /// A wheel's contact ellipse and creepages at one instant, as `System::contact_patch` gives it.
@@ -225,6 +250,14 @@ impl System {
                 expected: format!("1 or {count} profiles"),
             }),
         };
+        let n_geometry = contact.geometry.len();
+        if n_geometry != 0 && n_geometry != vehicle.wheels.len() {
+            return Err(KernelError::Shape {
+                name: "contact geometry".into(),
+                got: n_geometry.to_string(),
+                expected: format!("0 or {} (one table per wheel)", vehicle.wheels.len()),
+            });
+        }
         let rail_profiles = per("rail_profile", rail_profiles, rails.count)?;
         let wheel_profiles = per("wheel_profile", wheel_profiles, vehicle.wheels.len())?;
         let mut sub_offset = Vec::with_capacity(subs.len());
@@ -375,7 +408,7 @@ impl System {
             residual: self
                 .residual
                 .as_ref()
-                .map(|_| ResidualScratch::new(self.n_seats(), self.n_wheels())),
+                .map(|_| ResidualScratch::new(self.n_seats(), self.n_wheels(), self.contact.hertz)),
         }
     }
 
@@ -417,10 +450,16 @@ impl System {
         if c.normal_force_n <= 0.0 {
             return None;
         }
-        let (a, b) = self.contact.hertz.semi_axes_m(c.normal_force_n);
-        let coefficients = match self.kalker {
-            Some(k) if a.is_finite() && b.is_finite() => k,
-            _ => kalker_coefficients(a, b, self.contact.poisson_ratio).ok()?,
+        let ((a, b), coefficients) = match &c.geometry {
+            Some(g) => (g.semi_axes_m, g.coefficients),
+            None => {
+                let (a, b) = self.contact.hertz.semi_axes_m(c.normal_force_n);
+                let coefficients = match self.kalker {
+                    Some(k) if a.is_finite() && b.is_finite() => k,
+                    _ => kalker_coefficients(a, b, self.contact.poisson_ratio).ok()?,
+                };
+                ((a, b), coefficients)
+            }
         };
         Some(ContactPatch {
             rail: self.vehicle.wheels[w].rail,
@@ -621,6 +660,26 @@ impl System {
             head.locate(&self.rails.basis, x);
             let (q, qv) = (&d[rr.clone()], &v[rr.clone()]);
             let u_wheel = self.vehicle.wheel_motion(w, &d[vr.clone()]);
+            if !self.contact.geometry.is_empty() {
+                let (on_wheel, on_rail, state) = self.profiled_contact(
+                    w,
+                    head,
+                    quasi_static,
+                    t,
+                    (q, qv),
+                    &v[vr.clone()],
+                    &u_wheel,
+                    given.map(|g| g[w]),
+                );
+                self.vehicle
+                    .add_wheel_force(w, &on_wheel, &mut force[vr.clone()]);
+                head.scatter(&self.rails.basis, &on_rail, &mut force[rr]);
+                last[w] = ContactState {
+                    position_m: x,
+                    ..state
+                };
+                continue;
+            }
             let (normal, u_rail_z) = match given {
                 // solved with the residual flexibility (system::residual)
                 Some(g) => g[w],
@@ -662,17 +721,7 @@ impl System {
                     _ => kalker_coefficients(ax, by, self.contact.poisson_ratio),
                 };
                 if let Ok(coef) = coef {
-                    tangential = fastsim.forces(
-                        ax,
-                        by,
-                        normal,
-                        creep[0],
-                        creep[1],
-                        creep[2],
-                        self.contact.shear_modulus_pa,
-                        coef,
-                        self.contact.friction_coefficient,
-                    );
+                    tangential = self.patch_forces(fastsim, (ax, by), normal, creep, coef);
                 }
             }
             let on_wheel: Point6 = [
@@ -698,8 +747,168 @@ impl System {
                 creepages: creep,
                 rail_displacement_m: u_rail_z,
                 wheel_displacement_m: u_wheel[2],
+                geometry: None,
             };
         }
+    }
+
+    /// FASTSIM's forces on a patch of semi-axes (a, b) with the contact's material and
+    /// friction.
+    #[inline]
+    fn patch_forces(
+        &self,
+        fastsim: &Fastsim,
+        (a, b): (f64, f64),
+        normal: f64,
+        creep: [f64; 3],
+        coefficients: [f64; 3],
+    ) -> TangentialForces {
+        fastsim.forces(
+            a,
+            b,
+            normal,
+            creep[0],
+            creep[1],
+            creep[2],
+            self.contact.shear_modulus_pa,
+            coefficients,
+            self.contact.friction_coefficient,
+        )
+    }
+
+    /// Wheel w's lateral position relative to its rail head (the head's lateral displacement
+    /// at its top, with the rail's roll) and the contact there; the rail head located at the
+    /// wheel. Only with the profiles' geometry.
+    fn contact_point<H: RailHead>(
+        &self,
+        w: usize,
+        head: &H,
+        q: &[f64],
+        u_wheel: &Point6,
+    ) -> (f64, ContactPoint) {
+        let (w_y, psi_x) = head.lateral_and_roll(&self.rails.basis, q);
+        let lateral = u_wheel[1] - (w_y - self.rails.head_above_axis_m * psi_x);
+        (lateral, self.contact.geometry[w].at(lateral))
+    }
+
+    /// The rail head's vertical displacement at the contact point `p` (its lateral offset
+    /// turns with the rail's roll) and the wheel's vertical approach there, both without R.
+    fn profiled_approach<H: RailHead>(
+        &self,
+        w: usize,
+        head: &H,
+        t: f64,
+        q: &[f64],
+        u_wheel: &Point6,
+        p: &ContactPoint,
+    ) -> (f64, f64) {
+        let wheel = &self.vehicle.wheels[w];
+        let (_, psi_x) = head.lateral_and_roll(&self.rails.basis, q);
+        let u_rail_z = head.vertical(&self.rails.basis, q) + p.rail_lateral_m * psi_x;
+        let x_unwrapped = self.wheel_position(w, t);
+        let rolled = self.speed_m_per_s * t * (1.0 + self.vehicle.traction_creepage);
+        let approach = (u_rail_z + self.rail_profiles[wheel.rail].at(x_unwrapped))
+            - (u_wheel[2] - self.wheel_profiles[w].at(rolled))
+            + p.lift_m;
+        (u_rail_z, approach)
+    }
+
+    /// One wheel's contact on the profiles' geometry (docs/wheel-rail-geometry.md, "In the
+    /// dynamic model"): the force and moment on the wheel at its reference point, the
+    /// generalised force on the rail at the head, and the contact state. `given`: the
+    /// vertical force and the rail's vertical displacement solved with R.
+    #[allow(clippy::too_many_arguments)]
+    fn profiled_contact<H: RailHead>(
+        &self,
+        w: usize,
+        head: &H,
+        quasi_static: bool,
+        t: f64,
+        (q, qv): (&[f64], &[f64]),
+        vehicle_rates: &[f64],
+        u_wheel: &Point6,
+        given: Option<(f64, f64)>,
+    ) -> (Point6, Axis, ContactState) {
+        let z_head = self.rails.head_above_axis_m;
+        let speed = self.speed_m_per_s;
+        let (lateral, p) = self.contact_point(w, head, q, u_wheel);
+        let (vertical, u_rail_z) = match given {
+            Some(g) => g,
+            None => {
+                let (u_rail_z, approach) = self.profiled_approach(w, head, t, q, u_wheel, &p);
+                (p.vertical_law.force_n(approach), u_rail_z)
+            }
+        };
+        // the normal force along the contact normal carries the vertical force Q = N cos delta
+        let normal = vertical / p.cos;
+        let (dy_rail, dy_wheel, dz) = (p.rail_lateral_m, p.wheel_lateral_m, p.height_m);
+        let semi_axes = p.normal_law.semi_axes_m(normal);
+        let mut tangential = TangentialForces::default();
+        let mut creep = [0.0; 3];
+        if let (Some(fastsim), true) = (&self.contact.tangential, normal > 0.0) {
+            let mut a_rate: Axis = [0.0; 5];
+            if !quasi_static {
+                a_rate = head.material_rate(&self.rails.basis, q, qv, speed);
+                a_rate[1] = head.vertical_rate(&self.rails.basis, q, qv, speed);
+            }
+            let rail = ContactPoint::offset_motion(&section_point(&a_rate, z_head), dy_rail, dz);
+            let u_rate = self.vehicle.wheel_motion(w, vehicle_rates);
+            let mut wheel = ContactPoint::offset_motion(&u_rate, dy_wheel, dz);
+            // the wheel's material relative to rolling without slip: it turns at
+            // Omega = V (1 + traction) / r0 about +y, so at the rolling radius r its material
+            // moves backwards at Omega r - V; yaw steers it
+            let tc = self.vehicle.traction_creepage;
+            let r0 = self.contact.geometry[w].reference_radius_m();
+            let omega = speed * (1.0 + tc) / r0;
+            let yaw = self.vehicle.yaw_angle_rad + u_wheel[5];
+            wheel[0] -= omega * p.rolling_radius_m - speed;
+            wheel[1] -= speed * yaw;
+            wheel[4] += omega;
+            let relative: Point6 = std::array::from_fn(|m| wheel[m] - rail[m]);
+            creep = p.creepages(&relative, speed);
+            tangential = self.patch_forces(fastsim, semi_axes, normal, creep, p.kalker);
+        }
+        let at_contact = p.on_wheel(
+            normal,
+            [
+                tangential.longitudinal_n,
+                tangential.lateral_n,
+                tangential.spin_moment_n_m,
+            ],
+        );
+        let on_wheel = ContactPoint::offset_force(&at_contact, dy_wheel, dz);
+        let minus: Point6 = std::array::from_fn(|m| -at_contact[m]);
+        let on_rail = axis_force(&ContactPoint::offset_force(&minus, dy_rail, dz), z_head);
+        let state = ContactState {
+            position_m: 0.0,
+            normal_force_n: normal,
+            forces: tangential,
+            creepages: creep,
+            rail_displacement_m: u_rail_z,
+            wheel_displacement_m: u_wheel[2],
+            geometry: Some(GeometryState {
+                lateral_m: lateral,
+                rail_lateral_m: dy_rail,
+                wheel_lateral_m: dy_wheel,
+                contact_angle_rad: p.contact_angle_rad,
+                rolling_radius_m: p.rolling_radius_m,
+                lateral_force_n: at_contact[1],
+                vertical_force_n: at_contact[2],
+                semi_axes_m: semi_axes,
+                coefficients: p.kalker,
+            }),
+        };
+        (on_wheel, on_rail, state)
+    }
+
+    /// The wheels whose lateral position relative to the rail left their contact geometry's
+    /// table in the contact states `contacts`: (wheel, position, the table's range).
+    pub fn outside_geometry(&self, contacts: &[ContactState]) -> Option<(usize, f64, (f64, f64))> {
+        contacts.iter().enumerate().find_map(|(w, c)| {
+            let g = c.geometry?;
+            let (lo, hi) = self.contact.geometry[w].range_m();
+            (g.lateral_m < lo || g.lateral_m > hi).then_some((w, g.lateral_m, (lo, hi)))
+        })
     }
 }
 
@@ -906,6 +1115,15 @@ mod tests {
         }
         fn vertical(&self, basis: &CyclicBasis, q: &[f64]) -> f64 {
             basis.gather(&self.0, q).0[1]
+        }
+        fn lateral_and_roll(&self, basis: &CyclicBasis, q: &[f64]) -> (f64, f64) {
+            let a = basis.gather(&self.0, q).0;
+            (a[0], a[2])
+        }
+        fn vertical_rate(&self, basis: &CyclicBasis, q: &[f64], v: &[f64], speed: f64) -> f64 {
+            let (_, a_x) = basis.gather(&self.0, q);
+            let (a_t, _) = basis.gather(&self.0, v);
+            a_t[1] + speed * a_x[1]
         }
         fn material_rate(&self, basis: &CyclicBasis, q: &[f64], v: &[f64], speed: f64) -> Axis {
             let (_, a_x) = basis.gather(&self.0, q);
@@ -1130,6 +1348,7 @@ mod tests {
             poisson_ratio: 0.3,
             friction_coefficient: 0.3,
             creep_max_frequency_hz: f64::INFINITY,
+            geometry: vec![],
         };
         let length = BAYS as f64 * BAY;
         System::new(

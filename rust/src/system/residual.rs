@@ -17,6 +17,7 @@
 
 use super::workspace::{RailHead, TableHead};
 use super::System;
+use crate::contact::hertz::HertzLaw;
 use crate::track::coupling::PlanScratch;
 use crate::track::pad::{axis_force, section_point, Point6};
 use crate::track::residual::{solve_normal_forces, Residual};
@@ -45,13 +46,16 @@ pub struct ResidualScratch {
     work: Vec<f64>,
     /// Per wheel: (its normal force, its rail's total vertical displacement at the contact).
     pub(super) normal: Vec<(f64, f64)>,
+    /// Per wheel: its vertical Hertz law (the contact's own with the profiles' geometry).
+    pub(super) laws: Vec<HertzLaw>,
     /// Evaluations whose contact Newton did not reach round-off in 50 iterations.
     pub(super) newton_failures: u64,
 }
 
 impl ResidualScratch {
-    pub(super) fn new(n_seats: usize, n_wheels: usize) -> Self {
+    pub(super) fn new(n_seats: usize, n_wheels: usize, hertz: HertzLaw) -> Self {
         ResidualScratch {
+            laws: vec![hertz; n_wheels],
             du: vec![[0.0; 6]; n_seats],
             du_rate: vec![[0.0; 6]; n_seats],
             seat_force: vec![[0.0; 6]; n_seats],
@@ -173,11 +177,21 @@ impl System {
             let x = self.rails.basis.wrap(x_unwrapped);
             let rr = wheel.rail * n_modes..(wheel.rail + 1) * n_modes;
             head.locate(&self.rails.basis, x);
-            let u_rail_z = head.vertical(&self.rails.basis, &d[rr]);
             let u_wheel = self.vehicle.wheel_motion(w, &d[vr.clone()]);
-            let rolled = speed * t * (1.0 + self.vehicle.traction_creepage);
-            let delta0 = (u_rail_z + self.rail_profiles[wheel.rail].at(x_unwrapped))
-                - (u_wheel[2] - self.wheel_profiles[w].at(rolled));
+            let (u_rail_z, delta0) = if self.contact.geometry.is_empty() {
+                let u_rail_z = head.vertical(&self.rails.basis, &d[rr]);
+                let rolled = speed * t * (1.0 + self.vehicle.traction_creepage);
+                let delta0 = (u_rail_z + self.rail_profiles[wheel.rail].at(x_unwrapped))
+                    - (u_wheel[2] - self.wheel_profiles[w].at(rolled));
+                (u_rail_z, delta0)
+            } else {
+                // R's vertical compliance acts at the contact point's place along the rail, its
+                // vertical force taken at the rail's centre line (docs/wheel-rail-geometry.md)
+                let q = &d[rr];
+                let (_, p) = self.contact_point(w, head, q, &u_wheel);
+                state.laws[w] = p.vertical_law;
+                self.profiled_approach(w, head, t, q, &u_wheel, &p)
+            };
             if !placed {
                 let near = &mut state.near[w];
                 near.clear();
@@ -229,7 +243,7 @@ impl System {
         // the scalar Newton reaches round-off in a few iterations (docs/residual-flexibility.md);
         // a failure is counted, not hidden
         let converged = solve_normal_forces(
-            &self.contact.hertz,
+            &state.laws,
             &state.delta1,
             &state.compliance,
             &mut state.delta,
@@ -240,7 +254,7 @@ impl System {
         }
         // 4. the pad forces with the contact's part, onto the substructures and the rails
         for w in 0..n_w {
-            let n = self.contact.hertz.force_n(state.delta[w]);
+            let n = state.laws[w].force_n(state.delta[w]);
             for &k in &state.kr_seats[w] {
                 let (f, kr) = (&mut state.seat_force[k], &state.kr[w][k]);
                 for m in 0..6 {

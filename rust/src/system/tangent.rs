@@ -23,6 +23,7 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, Par};
 
 use super::tangent_residual::ResidualWeights;
+use super::workspace::{RailHead, TableHead};
 use super::System;
 use crate::track::coupling::section_matrix;
 use crate::track::modal::{Axis, N_AXIS};
@@ -416,6 +417,65 @@ impl System {
         (c_p, c_y)
     }
 
+    /// The contact law's tangent on the profiles' geometry at wheel w in the static state d
+    /// (t = 0, no rates) carrying the vertical force `vertical`, by central differences of the
+    /// right-hand side's own contact (`System::profiled_contact`): d(on-wheel)/dQ where it
+    /// stands, d(on-wheel)/d(u_y) and d(on-wheel)/d(u_theta_z) at that Q, and the slope of
+    /// the lift d(lift)/d(u_y) = side tan(delta) (docs/wheel-rail-geometry.md).
+    pub(super) fn profiled_law_tangent(
+        &self,
+        w: usize,
+        d: &[f64],
+        vertical: f64,
+    ) -> ([f64; 6], [f64; 6], [f64; 6], f64) {
+        let mut head = TableHead {
+            harmonics: self.rails.basis.new_harmonics(),
+            table: self.contact_table.clone(),
+            at_m: None,
+        };
+        let x = self.rails.basis.wrap(self.wheel_position(w, 0.0));
+        head.locate(&self.rails.basis, x);
+        let q = &d[self.rail_range(self.vehicle.wheels[w].rail)];
+        let (rates, vehicle_rates) = (vec![0.0; q.len()], vec![0.0; self.vehicle.n()]);
+        let u_wheel = self.vehicle.wheel_motion(w, &d[self.vehicle_range()]);
+        let on_wheel = |u: &Point6, vertical: f64| -> Point6 {
+            let given = Some((vertical, 0.0));
+            let (f, _, _) =
+                self.profiled_contact(w, &head, true, 0.0, (q, &rates), &vehicle_rates, u, given);
+            f
+        };
+        let diff = |hi: Point6, lo: Point6, h: f64| -> Point6 {
+            std::array::from_fn(|c| (hi[c] - lo[c]) / (2.0 * h))
+        };
+        let moved = |c: usize, h: f64| {
+            let mut u = u_wheel;
+            u[c] += h;
+            u
+        };
+        // relative in Q; in the position against the table's 0.1 mm rows, in the yaw against
+        // the scale at which FASTSIM saturates (~1e-3)
+        let h_q = 1e-6 * vertical.max(1.0);
+        let e_q = diff(
+            on_wheel(&u_wheel, vertical + h_q),
+            on_wheel(&u_wheel, vertical - h_q),
+            h_q,
+        );
+        let h_y = 1e-6;
+        let e_y = diff(
+            on_wheel(&moved(1, h_y), vertical),
+            on_wheel(&moved(1, -h_y), vertical),
+            h_y,
+        );
+        let h_c = 1e-8 + 1e-6 * (self.vehicle.yaw_angle_rad + u_wheel[5]).abs();
+        let e_yaw = diff(
+            on_wheel(&moved(5, h_c), vertical),
+            on_wheel(&moved(5, -h_c), vertical),
+            h_c,
+        );
+        let (_, p) = self.contact_point(w, &head, q, &u_wheel);
+        (e_q, e_y, e_yaw, p.side * p.sin / p.cos)
+    }
+
     /// The wheel-rail contact's part of the tangent, in force units: per wheel (the loads'
     /// weights per probe displacement, per vehicle coordinate, G^T d(on-wheel)/d(pen.)), and
     /// its vehicle-vehicle part added to `vv`.
@@ -435,22 +495,41 @@ impl System {
             let head = pts.probe[wheel.rail].col(pc);
             let u_rail_z: f64 = d[rr].iter().zip(head.iter()).map(|(q, v)| q * v).sum();
             let u_wheel = self.vehicle.wheel_motion(w, &d[vr.clone()]);
-            let penetration = (u_rail_z + self.rail_profiles[wheel.rail].at(x_unwrapped))
+            let mut penetration = (u_rail_z + self.rail_profiles[wheel.rail].at(x_unwrapped))
                 - (u_wheel[2] - self.wheel_profiles[w].at(0.0));
-            let hertz = &self.contact.hertz;
+            let mut hertz = &self.contact.hertz;
+            // with the profiles: the wheel's vertical law and lift where it stands (its lateral
+            // coupling is left to Newton's residual, which has it)
+            let point = self.contact.geometry.get(w).map(|g| g.at(u_wheel[1]));
+            if let Some(p) = &point {
+                penetration += p.lift_m;
+                hertz = &p.vertical_law;
+            }
             let (normal, k) = (
                 hertz.force_n(penetration),
                 hertz.stiffness_n_per_m(penetration),
             );
-            // d(on_wheel)/d(penetration) and d(on_wheel)/d(wheel yaw u_theta_z)
-            let (c_p, c_y) = self.contact_law_tangent(normal, k, &u_wheel);
+            // d(on_wheel)/d(penetration) and d(on_wheel)/d(wheel yaw u_theta_z), and with the
+            // profiles d(on_wheel)/d(u_y), which the lift's slope couples to the penetration
+            let (c_p, c_y, c_lat) = match &point {
+                None => {
+                    let (c_p, c_y) = self.contact_law_tangent(normal, k, &u_wheel);
+                    (c_p, c_y, [0.0; 6])
+                }
+                Some(_) => {
+                    let (e_q, e_y, e_yaw, slope) = self.profiled_law_tangent(w, d, normal);
+                    let c_p: Point6 = std::array::from_fn(|c| k * e_q[c]);
+                    (c_p, e_yaw, std::array::from_fn(|c| e_y[c] + slope * c_p[c]))
+                }
+            };
             let att = &wheel.attachment;
             let n_v = att.len();
             let dot6 = |a: &[f64; 6], b: &[f64; 6]| -> f64 { (0..6).map(|c| a[c] * b[c]).sum() };
             // penetration per coordinate: +w_z of the rail (the probe), -u_z of the wheel;
-            // wheel yaw u_theta_z
+            // wheel yaw u_theta_z; the wheel's u_y
             let pen_v: Vec<f64> = att.iter().map(|g| -g[2]).collect();
             let yaw_v: Vec<f64> = att.iter().map(|g| g[5]).collect();
+            let lat_v: Vec<f64> = att.iter().map(|g| g[1]).collect();
             // on the vehicle: G^T on_wheel
             let mut r_v = vec![0.0; n_v];
             for i in 0..n_v {
@@ -459,10 +538,19 @@ impl System {
                 for kk in 0..n_v {
                     vv[(i, kk)] += g * pen_v[kk] + h * yaw_v[kk];
                 }
+                if point.is_some() {
+                    let l = dot6(&att[i], &c_lat);
+                    for kk in 0..n_v {
+                        vv[(i, kk)] += l * lat_v[kk];
+                    }
+                }
             }
             // on the rail: -A_head^T on_wheel, through the wheel's 6 loads
             let weight: [f64; 6] = std::array::from_fn(|c| -c_p[c]);
-            let z_v = Mat::from_fn(6, n_v, |c, kk| -(c_p[c] * pen_v[kk] + c_y[c] * yaw_v[kk]));
+            let z_v = Mat::from_fn(6, n_v, |c, kk| match point {
+                None => -(c_p[c] * pen_v[kk] + c_y[c] * yaw_v[kk]),
+                Some(_) => -(c_p[c] * pen_v[kk] + c_y[c] * yaw_v[kk] + c_lat[c] * lat_v[kk]),
+            });
             out.push((weight, z_v, r_v));
         }
         out

@@ -105,11 +105,8 @@ impl System {
         let mut dy = vec![0.0; 2 * n];
         self.evaluate_as(true, &mut ws, 0.0, &y, &mut dy);
         let scratch = ws.residual.as_ref().expect("a workspace with R");
-        let hertz = &self.contact.hertz;
-        let k_h: Vec<f64> = scratch
-            .delta
-            .iter()
-            .map(|&dl| hertz.stiffness_n_per_m(dl))
+        let k_h: Vec<f64> = (0..n_w)
+            .map(|w| scratch.laws[w].stiffness_n_per_m(scratch.delta[w]))
             .collect();
         // M = K_H' (I + C K_H')^-1; C couples only the wheels of one rail
         let a = Mat::from_fn(n_w, n_w, |i, j| {
@@ -123,6 +120,14 @@ impl System {
                 0.0
             }
         });
+        // with the profiles: each wheel's law tangent at its solved vertical force
+        let profiled: Vec<_> = (0..n_w)
+            .map(|w| {
+                let vertical = scratch.laws[w].force_n(scratch.delta[w]);
+                (!self.contact.geometry.is_empty())
+                    .then(|| self.profiled_law_tangent(w, d, vertical))
+            })
+            .collect();
         // d(delta1_w) per probe and per vehicle coordinate
         let seat_rail = |k: usize| self.seat_rail(k);
         let mut g = vec![vec![0.0; n_p]; n_w];
@@ -144,6 +149,12 @@ impl System {
             }
             for (gv, att) in g_v[w].iter_mut().zip(&wheels[w].attachment) {
                 *gv = -att[2];
+            }
+            // with the profiles the lift's slope adds the wheel's u_y to the approach
+            if let Some((_, _, _, slope)) = &profiled[w] {
+                for (gv, att) in g_v[w].iter_mut().zip(&wheels[w].attachment) {
+                    *gv += slope * att[1];
+                }
             }
         }
         let mut w_r: Vec<Mat<f64>> = pts
@@ -197,9 +208,17 @@ impl System {
             // the wheel's loads on the rail, -on_wheel; on_wheel moves with N and the yaw
             let att = &wheels[w].attachment;
             let u_wheel = self.vehicle.wheel_motion(w, &d[vr.clone()]);
-            let normal = hertz.force_n(scratch.delta[w]);
-            let (c_n, c_y) = self.contact_law_tangent(normal, 1.0, &u_wheel);
+            let normal = scratch.laws[w].force_n(scratch.delta[w]);
+            // on the profiles on_wheel also moves with the wheel's u_y at a given force
+            let (c_n, c_y, c_lat) = match &profiled[w] {
+                None => {
+                    let (c_n, c_y) = self.contact_law_tangent(normal, 1.0, &u_wheel);
+                    (c_n, c_y, None)
+                }
+                Some((e_q, e_y, e_yaw, _)) => (*e_q, *e_yaw, Some(*e_y)),
+            };
             let yaw_v: Vec<f64> = att.iter().map(|g| g[5]).collect();
+            let lat_v: Vec<f64> = att.iter().map(|g| g[1]).collect();
             let lc = pts.wheel[w].1;
             for c in 0..6 {
                 u[(lc + c, 0)] = -c_n[c];
@@ -209,6 +228,11 @@ impl System {
                 for kk in 0..n_v {
                     z_r[r][(lc + c, kk)] -= c_n[c] * dn_v[kk] + c_y[c] * yaw_v[kk];
                 }
+                if let Some(e_y) = &c_lat {
+                    for kk in 0..n_v {
+                        z_r[r][(lc + c, kk)] -= e_y[c] * lat_v[kk];
+                    }
+                }
             }
             // on the vehicle: G^T on_wheel
             let mut r_v = vec![0.0; n_v];
@@ -217,6 +241,12 @@ impl System {
                 r_v[i] = gi;
                 for kk in 0..n_v {
                     vv[(i, kk)] += gi * dn_v[kk] + hi * yaw_v[kk];
+                }
+                if let Some(e_y) = &c_lat {
+                    let l = dot6(&att[i], e_y);
+                    for kk in 0..n_v {
+                        vv[(i, kk)] += l * lat_v[kk];
+                    }
                 }
             }
             out.push((r_v, dn));

@@ -61,6 +61,11 @@ pub(super) trait RailHead {
     fn locate(&mut self, basis: &CyclicBasis, x: f64);
     /// The vertical component w_z of a(x) for the modal displacements q.
     fn vertical(&self, basis: &CyclicBasis, q: &[f64]) -> f64;
+    /// The lateral displacement w_y and the roll psi_x of a(x) (the creep band's modes, as
+    /// the tangential forces load them).
+    fn lateral_and_roll(&self, basis: &CyclicBasis, q: &[f64]) -> (f64, f64);
+    /// The material rate of w_z (every mode).
+    fn vertical_rate(&self, basis: &CyclicBasis, q: &[f64], v: &[f64], speed: f64) -> f64;
     /// The material rate da/dt + V da/dx of the components the creepages use: u_x, u_y and
     /// theta_z of the head point take psi_y, w_y, psi_x and psi_z, not w_z (left 0).
     fn material_rate(&self, basis: &CyclicBasis, q: &[f64], v: &[f64], speed: f64) -> Axis;
@@ -91,6 +96,14 @@ impl RailHead for TableHead {
     #[inline]
     fn vertical(&self, _: &CyclicBasis, q: &[f64]) -> f64 {
         self.table.value(1, q)
+    }
+    #[inline]
+    fn lateral_and_roll(&self, _: &CyclicBasis, q: &[f64]) -> (f64, f64) {
+        (self.table.value(0, q), self.table.value(2, q))
+    }
+    #[inline]
+    fn vertical_rate(&self, _: &CyclicBasis, q: &[f64], v: &[f64], speed: f64) -> f64 {
+        self.table.material_rate(1, q, v, speed)
     }
     #[inline]
     fn material_rate(&self, _: &CyclicBasis, q: &[f64], v: &[f64], speed: f64) -> Axis {

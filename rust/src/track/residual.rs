@@ -381,13 +381,13 @@ impl Residual {
 }
 
 /// The normal forces of wheels whose penetrations are softened by R: solve
-/// `N_w = K_H max(delta_w, 0)^(3/2)` with `delta = delta1 - C N` (C, n x n row-major, the
+/// `N_w = K_w max(delta_w, 0)^(3/2)` (wheel w's law `laws[w]`) with `delta = delta1 - C N` (C, n x n row-major, the
 /// wheels' compliance through R and the equivalent pads), by Newton's method on
 /// `h(delta) = delta + C f(delta) - delta1` from `delta = delta1`. For one wheel h is convex
 /// and increasing where delta > 0, so the iterates fall monotonically onto the root. Writes
 /// the penetrations into `delta` and returns whether it converged to round-off.
 pub fn solve_normal_forces(
-    hertz: &HertzLaw,
+    laws: &[HertzLaw],
     delta1: &[f64],
     compliance: &[f64],
     delta: &mut [f64],
@@ -399,8 +399,8 @@ pub fn solve_normal_forces(
         let c = compliance[0];
         for _ in 0..50 {
             let d = delta[0];
-            let h = d + c * hertz.force_n(d) - delta1[0];
-            let dh = 1.0 + c * hertz.stiffness_n_per_m(d);
+            let h = d + c * laws[0].force_n(d) - delta1[0];
+            let dh = 1.0 + c * laws[0].stiffness_n_per_m(d);
             let next = d - h / dh;
             delta[0] = next;
             if (next - d).abs() <= 4.0 * f64::EPSILON * delta1[0].abs().max(next.abs()) {
@@ -416,8 +416,8 @@ pub fn solve_normal_forces(
         for i in 0..n {
             let mut h = delta[i] - delta1[i];
             for j in 0..n {
-                h += compliance[i * n + j] * hertz.force_n(delta[j]);
-                jac[i * n + j] = compliance[i * n + j] * hertz.stiffness_n_per_m(delta[j])
+                h += compliance[i * n + j] * laws[j].force_n(delta[j]);
+                jac[i * n + j] = compliance[i * n + j] * laws[j].stiffness_n_per_m(delta[j])
                     + (i == j) as u8 as f64;
             }
             rhs[i] = -h;
@@ -476,7 +476,13 @@ mod tests {
         let h = hertz();
         let (mut delta, mut work) = ([0.0], vec![]);
         for (d1, c) in [(1e-4, 0.0), (1e-4, 1.7e-10), (3e-5, 5e-9), (-1e-5, 1e-10)] {
-            assert!(solve_normal_forces(&h, &[d1], &[c], &mut delta, &mut work));
+            assert!(solve_normal_forces(
+                &[h],
+                &[d1],
+                &[c],
+                &mut delta,
+                &mut work
+            ));
             let n = h.force_n(delta[0]);
             // the residual of delta = delta1 - c N, to round-off of delta1
             assert!(
@@ -498,17 +504,38 @@ mod tests {
         let c = [1.7e-10, 2e-11, 2e-11, 1.7e-10];
         let d1 = [1e-4, 8e-5];
         let (mut delta, mut work) = ([0.0; 2], vec![]);
-        assert!(solve_normal_forces(&h, &d1, &c, &mut delta, &mut work));
+        assert!(solve_normal_forces(&[h, h], &d1, &c, &mut delta, &mut work));
         for i in 0..2 {
             let back =
                 delta[i] + c[2 * i] * h.force_n(delta[0]) + c[2 * i + 1] * h.force_n(delta[1]);
             assert!((back - d1[i]).abs() <= 1e-15 * d1[i], "{i}");
         }
+        // each wheel its own law (a contact of its own on the profiles): each row of
+        // delta = delta1 - C N holds with N_j from wheel j's law
+        let soft = HertzLaw::from_parts(0.6 * h.hertz_constant_n_per_m1_5(), 1e-3, 1e-3);
+        assert!(solve_normal_forces(
+            &[h, soft],
+            &d1,
+            &c,
+            &mut delta,
+            &mut work
+        ));
+        let n = [h.force_n(delta[0]), soft.force_n(delta[1])];
+        for i in 0..2 {
+            let back = delta[i] + c[2 * i] * n[0] + c[2 * i + 1] * n[1];
+            assert!((back - d1[i]).abs() <= 1e-15 * d1[i], "{i}");
+        }
         // without the cross terms each is the single-wheel root
         let (mut one, mut w1) = ([0.0], vec![]);
         let (mut two, mut w2) = ([0.0; 2], vec![]);
-        solve_normal_forces(&h, &[1e-4], &[1.7e-10], &mut one, &mut w1);
-        solve_normal_forces(&h, &d1, &[1.7e-10, 0.0, 0.0, 1.7e-10], &mut two, &mut w2);
+        solve_normal_forces(&[h], &[1e-4], &[1.7e-10], &mut one, &mut w1);
+        solve_normal_forces(
+            &[h, h],
+            &d1,
+            &[1.7e-10, 0.0, 0.0, 1.7e-10],
+            &mut two,
+            &mut w2,
+        );
         assert!((two[0] - one[0]).abs() <= 1e-18);
     }
 
