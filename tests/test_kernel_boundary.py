@@ -342,7 +342,8 @@ def test_contact_is_evaluated_at_the_state_given_nothing_kept(model, spec):
     core.rhs(0.0, np.zeros(2 * n))
     again = core.contact(0.0, y)
     for name in _core.ContactStates.FIELDS:
-        assert np.array_equal(getattr(first, name), getattr(again, name)), name
+        # (the contact geometry's fields are NaN without the profiles)
+        assert np.array_equal(getattr(first, name), getattr(again, name), equal_nan=True), name
     k_h = spec["contact"]["hertz_constant_n_per_m1_5"]
     for c in (first, pressed):
         approach = c.rail_displacement_at_contact_m - c.wheel_displacement_m

@@ -1,6 +1,6 @@
 """The built-in wheel and rail profiles against their standards' key dimensions, the profile
 readers (two-column text, Simpack-style .prw/.prr) and their errors, and the refusal of profile
-keys by every command that runs the kernel (docs/wheel-rail-geometry.md)."""
+keys by the commands that do not use them (docs/wheel-rail-geometry.md)."""
 
 from __future__ import annotations
 
@@ -183,30 +183,44 @@ def test_text_reader_never_crashes(tmp_path_factory, y):
 
 
 # --- the keys ----------------------------------------------------------------------------------
+# each key alone, and the profile it still needs
 PROFILE_CASES = [
-    {"vehicle": {"wheel_profile": "S1002"}},
-    {"track": {"rail_profile": ["60E1", "60E1"]}},
-    {"track": {"rail_inclination": "1:20"}},
-    {"track": {"gauge_m": 1.435}},
-    {"vehicle": {"flange_back_distance_m": 1.36}},
+    ({"vehicle": {"wheel_profile": "S1002"}}, "track.rail_profile"),
+    ({"track": {"rail_profile": ["60E1", "60E1"]}}, "vehicle.wheel_profile"),
+    ({"track": {"rail_inclination": "1:20"}}, "vehicle.wheel_profile"),
+    ({"track": {"gauge_m": 1.435}}, "vehicle.wheel_profile"),
+    ({"vehicle": {"flange_back_distance_m": 1.36}}, "vehicle.wheel_profile"),
 ]
 
 
-@pytest.mark.parametrize("user", PROFILE_CASES)
-def test_the_kernel_refuses_profile_keys(user):
+@pytest.mark.parametrize("user, missing", PROFILE_CASES)
+def test_the_dynamic_model_needs_both_profiles(user, missing):
+    # a placing key or one profile alone would give a run that looks as if it used them
     case = resolve_case(user)
-    ((table, values),) = user.items()
-    (key,) = values
-    with pytest.raises(CaseError, match=rf"{table}\.{key} = .*only `railcyc geometry`"):
+    with pytest.raises(CaseError, match=rf"{missing} is missing: the dynamic model"):
         build_model(case)
 
 
-def test_run_command_refuses_before_any_work(tmp_path, capsys):
+def test_the_dynamic_model_needs_a_rigid_wheelset_with_profiles():
+    from railcyc.case.checks import UnusedKeyWarning
+
+    with pytest.warns(UnusedKeyWarning, match="vehicle.wheel_profile is not used"):
+        case = resolve_case(
+            {
+                "vehicle": {"model": "quarter_car", "wheel_profile": "S1002"},
+                "track": {"rail_profile": "60E1"},
+            }
+        )
+    with pytest.raises(CaseError, match="vehicle.model = 'quarter_car': the dynamic model"):
+        build_model(case)
+
+
+def test_run_command_refuses_half_profiles_before_any_work(tmp_path, capsys):
     case = tmp_path / "c.toml"
     case.write_text('[vehicle]\nwheel_profile = "S1002"\n')
     out = tmp_path / "out"
     assert main(["run", str(case), "--out", str(out)]) == 2
-    assert "vehicle.wheel_profile" in capsys.readouterr().err
+    assert "track.rail_profile is missing" in capsys.readouterr().err
     assert not out.exists()
 
 
@@ -220,7 +234,6 @@ def test_profile_key_values_are_checked():
 @pytest.mark.parametrize(
     "command",
     [
-        ["run", "CASE", "--out", "OUT"],
         ["modes", "CASE"],
         ["receptance", "CASE", "--out", "OUT"],
         ["corrugation", "CASE", "--out", "OUT"],
@@ -228,7 +241,7 @@ def test_profile_key_values_are_checked():
         ["zones", "CASE", "--out", "OUT"],
     ],
 )
-def test_every_kernel_command_refuses_profile_keys(tmp_path, capsys, command):
+def test_every_command_but_run_refuses_profile_keys(tmp_path, capsys, command):
     case = tmp_path / "c.toml"
     case.write_text(
         '[track]\nrail_profile = "60E1"\n[[excitation.rail]]\nkind = "harmonic"\n'
@@ -238,12 +251,12 @@ def test_every_kernel_command_refuses_profile_keys(tmp_path, capsys, command):
     args = [str(case) if a == "CASE" else str(out) if a == "OUT" else a for a in command]
     assert main(args) == 2
     err = capsys.readouterr().err
-    assert "track.rail_profile = '60E1'" in err and "railcyc geometry" in err
+    assert "track.rail_profile = '60E1'" in err and "only `railcyc run`" in err
     assert not out.exists()  # refused before any folder is made
 
 
-def test_a_sweep_refuses_profile_keys_before_running(tmp_path, capsys):
-    # a sweep's base with a profile key: refused with the key named before any case runs
+def test_a_sweep_refuses_half_profiles_before_running(tmp_path, capsys):
+    # a sweep's base with one profile: refused with the missing key named before any case runs
     (tmp_path / "base.toml").write_text('[track]\nrail_profile = "60E1"\n')
     sweep = tmp_path / "sweep.toml"
     sweep.write_text(
@@ -251,7 +264,7 @@ def test_a_sweep_refuses_profile_keys_before_running(tmp_path, capsys):
     )
     out = tmp_path / "out"
     assert main(["sweep", str(sweep), "--out", str(out), "--workers", "1", "--no-progress"]) == 2
-    assert "track.rail_profile = '60E1'" in capsys.readouterr().err
+    assert "vehicle.wheel_profile is missing" in capsys.readouterr().err
     assert not out.exists()
 
 

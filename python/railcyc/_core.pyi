@@ -79,6 +79,22 @@ class ContactSpec(TypedDict):
     friction_coefficient: float
     creep_max_frequency_hz: float
 
+class GeometrySpec(TypedDict):
+    side: float
+    lateral_m: NDArray[np.float64]
+    rail_lateral_m: NDArray[np.float64]
+    height_m: NDArray[np.float64]
+    wheel_lateral_m: NDArray[np.float64]
+    rolling_radius_m: NDArray[np.float64]
+    contact_angle_rad: NDArray[np.float64]
+    lift_m: NDArray[np.float64]
+    hertz_constant_n_per_m1_5: NDArray[np.float64]
+    semi_axis_rolling_m: NDArray[np.float64]
+    semi_axis_lateral_m: NDArray[np.float64]
+    jumps: list[int]
+    reference_force_n: float
+    reference_radius_m: float
+
 class ProfileSpec(TypedDict):
     period_m: float
     samples: NDArray[np.float64]
@@ -116,6 +132,7 @@ class SystemSpec(TypedDict):
     start_position_m: float
     rail_profile: Union[ProfileSpec, list[ProfileSpec]]
     wheel_profile: Union[ProfileSpec, list[ProfileSpec]]
+    contact_geometry: NotRequired[list[GeometrySpec]]
     probes: NotRequired[list[ProbeSpec]]
     quasi_static: NotRequired[bool]
     residual: NotRequired[ResidualSpec]
@@ -147,7 +164,8 @@ StaticOutcome = Union[StaticSolved, StaticSingular, StaticNotConverged]
 
 @final
 class ContactStates:
-    """The contact of every wheel at one state (forces on the wheel), arrays (n_wheels,)."""
+    """The contact of every wheel at one state (forces on the wheel), arrays (n_wheels,); the
+    contact geometry's fields (from ``contact_on_rail_m``) are NaN without the profiles."""
 
     FIELDS: ClassVar[list[str]]
     @property
@@ -172,6 +190,20 @@ class ContactStates:
     def rail_displacement_at_contact_m(self) -> NDArray[np.float64]: ...
     @property
     def wheel_displacement_m(self) -> NDArray[np.float64]: ...
+    @property
+    def contact_on_rail_m(self) -> NDArray[np.float64]: ...
+    @property
+    def contact_on_wheel_m(self) -> NDArray[np.float64]: ...
+    @property
+    def contact_angle_rad(self) -> NDArray[np.float64]: ...
+    @property
+    def rolling_radius_m(self) -> NDArray[np.float64]: ...
+    @property
+    def track_lateral_force_n(self) -> NDArray[np.float64]: ...
+    @property
+    def track_vertical_force_n(self) -> NDArray[np.float64]: ...
+    @property
+    def lateral_position_m(self) -> NDArray[np.float64]: ...
 
 @final
 class CyclicBasis:

@@ -29,8 +29,9 @@ __all__ = [
 ]
 
 
-#: The keys of the wheels' and rails' transverse profiles and their placing: only
-#: ``railcyc geometry`` reads them so far; everything that runs the kernel refuses them.
+#: The keys of the wheels' and rails' transverse profiles and their placing: ``railcyc
+#: geometry`` and ``railcyc run`` (and sweeps of runs) read them; the other commands refuse
+#: them (``refuse_profile_keys``).
 PROFILE_KEYS = (
     ("vehicle", "wheel_profile"),
     ("vehicle", "flange_back_distance_m"),
@@ -45,16 +46,16 @@ BUILT_IN_PROFILE_NAMES = ("S1002", "60E1")
 
 
 def refuse_profile_keys(case: dict, what: str = "this command") -> None:
-    """Refuse a case that sets a transverse-profile key: the dynamic model does not use the
-    profiles yet (docs/wheel-rail-geometry.md, "What is open"), and a key silently ignored
-    would give a run that looks as if it did."""
+    """Refuse a case that sets a transverse-profile key for a command that does not use the
+    profiles (docs/wheel-rail-geometry.md, "What is open"): a key silently ignored would give
+    results that look as if it did."""
     for table, key in PROFILE_KEYS:
         value = case.get(table, {}).get(key)
         if value is not None:
             raise CaseError(
                 f"{table}.{key} = {value!r}: {what} does not use the wheel and rail profiles "
-                "yet; only `railcyc geometry` does (the contact geometry tables): leave the key "
-                "out of this case (docs/wheel-rail-geometry.md)"
+                "yet; only `railcyc run` (and its sweeps) and `railcyc geometry` do: leave the "
+                "key out of this case (docs/wheel-rail-geometry.md)"
             )
 
 

@@ -12,9 +12,10 @@ from typing import Optional
 
 import numpy as np
 
-from ..case.checks import refuse_profile_keys
+from ..case.checks import PROFILE_KEYS
 from ..case.schema import check_key
 from ..errors import CaseError, check_count, check_finite_number
+from .contact_geometry import case_wheelsets, kernel_geometry_spec
 from .excitation import profiles_for_vehicle
 from .modal import W_Z, ModalBasis, rail_directions, rail_modal_basis, vertical_moment_shapes
 from .rail import RailSection
@@ -71,6 +72,10 @@ class Model:
     #: What the kernel takes for ``rail.residual_flexibility`` (``residual_spec``), None
     #: without it: docs/residual-flexibility.md.
     residual: Optional[dict] = None
+    #: Each wheel's contact geometry from the wheel and rail profiles
+    #: (``contact_geometry.kernel_geometry_spec``), empty without profile keys:
+    #: docs/wheel-rail-geometry.md, "In the dynamic model".
+    contact_geometry: list = field(default_factory=list)
 
     def vertical_supports(self) -> list:
         """(sleeper, support index) of every vertical unilateral support, sleeper by sleeper."""
@@ -163,6 +168,7 @@ class Model:
             "state": np.ascontiguousarray(state, dtype=float),
             "probes": probes(self)[0],
             **({} if self.residual is None else {"residual": self.residual}),
+            **({"contact_geometry": self.contact_geometry} if self.contact_geometry else {}),
             "time_step_s": float(time_step_s if time_step_s is not None else run["time_step_s"]),
             "record_every": int(record_every if record_every is not None else run["record_every"]),
         }
@@ -486,8 +492,11 @@ def ballast_pressure_pa(ballast_force_n, bearing_area_m2: float):
 
 def derived_channels(model: "Model", channels: dict) -> dict:
     """The channels computed from recorded ones, added to ``channels`` (one chunk's records):
-    ``ballast_pressure_pa`` from ``ballast_force_n``, the rail's foot and head stresses
-    from ``rail_moment_n_m``."""
+    ``y_over_q`` from the track forces (with the profiles), ``ballast_pressure_pa`` from
+    ``ballast_force_n``, the rail's foot and head stresses from ``rail_moment_n_m``."""
+    if "track_lateral_force_n" in channels:
+        y, q = channels["track_lateral_force_n"], channels["track_vertical_force_n"]
+        channels["y_over_q"] = np.divide(y, q, out=np.zeros_like(y), where=q > 0.0)
     if "ballast_force_n" in channels:
         area = model.case["sleeper"]["bearing_area_m2"]
         channels["ballast_pressure_pa"] = ballast_pressure_pa(channels["ballast_force_n"], area)
@@ -534,7 +543,7 @@ def build_model(case: dict, substructures=None) -> Model:
     (one per bay, the j-th centred at ``(j + 1/2) bay_length_m``, its seats at their offsets from
     there), for parts computed elsewhere (coupled sleepers, a slab, a bridge span).
     """
-    refuse_profile_keys(case, "the dynamic model (railcyc run and every command but geometry)")
+    geometry = contact_geometry_spec(case)
     run, track, contact = case["run"], case["track"], case["contact"]
     rail = RailSection(**case["rail"])
     rails = track["rails"]
@@ -627,7 +636,24 @@ def build_model(case: dict, substructures=None) -> Model:
         ),
         vehicle_notes=vehicle_notes,
         residual=residual_spec(case, rail, basis, sleepers, pad_stiffness, pad_damping),
+        contact_geometry=geometry,
     )
+
+
+def contact_geometry_spec(case: dict) -> list:
+    """Every wheel's contact geometry for the kernel, in the kernel's wheel order, from the
+    case's profile keys; empty without any (the cylindrical wheel on the crown).  Wheelsets
+    on the same profiles share one table."""
+    if all(case.get(table, {}).get(key) is None for table, key in PROFILE_KEYS):
+        return []
+    out: list = []
+    tables: dict = {}
+    for wheelset in case_wheelsets(case, "the dynamic model with profile keys"):
+        key = (id(wheelset.wheel_left), id(wheelset.wheel_right))
+        if key not in tables:
+            tables[key] = kernel_geometry_spec(wheelset)
+        out.extend(tables[key])
+    return out
 
 
 def _unique(items) -> list:

@@ -35,14 +35,21 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ..errors import CaseError
 from .contact import hertz
-from .transverse_profiles import TAPING_LINE_FROM_BACK_M, TransverseProfile
+from .transverse_profiles import (
+    TAPING_LINE_FROM_BACK_M,
+    TransverseProfile,
+    built_in_profile,
+    read_profile,
+)
 
 __all__ = [
     "INCLINATIONS",
     "PER_WHEEL",
     "GAUGE_DEPTH_M",
     "Wheelset",
+    "case_wheelsets",
     "contact_table",
+    "kernel_geometry_spec",
     "equivalent_conicity",
     "flange_contact_onset_m",
     "FLANGE_CONTACT_ANGLE_RAD",
@@ -83,6 +90,7 @@ PER_WHEEL = (
     "wheel_contact_m",
     "rail_contact_m",
     "contact_y_m",
+    "contact_z_m",
     "rolling_radius_m",
     "contact_angle_rad",
     "wheel_curvature_lateral_per_m",
@@ -279,6 +287,7 @@ class Wheelset:
             "wheel_contact_m": s_c,
             "rail_contact_m": s_rail,
             "contact_y_m": side.sign * u_c,
+            "contact_z_m": float(side.rail_graph(u_c)),
             "rolling_radius_m": radius,
             "contact_angle_rad": math.atan(slope),
         }
@@ -438,4 +447,134 @@ def flange_contact_onset_m(table: dict) -> dict:
         angle = table[f"contact_angle_rad_{side}"]
         hit = np.nonzero((sign * y > 0) & (angle > FLANGE_CONTACT_ANGLE_RAD))[0]
         out[f"toward_{name}_m"] = float(abs(y[hit]).min()) if hit.size else None
+    return out
+
+
+#: Wheels per vehicle model that has wheelsets.
+_WHEELS = {"wheelset": 2, "bogie": 4, "car": 8}
+
+
+def _profile(value: str, kind: str, key: str) -> TransverseProfile:
+    if value in ("S1002", "60E1"):
+        return built_in_profile(value, kind)
+    return read_profile(value, kind, key)
+
+
+def _listed(value, count: int, key: str) -> list:
+    if isinstance(value, str):
+        return [value] * count
+    if not isinstance(value, list) or len(value) != count:
+        raise CaseError(
+            f"{key} = {value!r}: expected one profile, or a list of {count} (one per "
+            f"{'wheel' if 'wheel' in key else 'rail'})"
+        )
+    return list(value)
+
+
+def case_wheelsets(case: dict, what: str = "railcyc geometry") -> list[Wheelset]:
+    """The wheelsets of a resolved case with profile keys, wheel ``2k`` left and ``2k + 1``
+    right of wheelset ``k`` (the kernel's order); ``what`` names the command in the errors."""
+    vehicle, track = case["vehicle"], case["track"]
+    model = vehicle["model"]
+    if model not in _WHEELS:
+        raise CaseError(
+            f"vehicle.model = {model!r}: {what} needs a rigid wheelset with the wheel and rail "
+            "profiles: expected "
+            "one of 'wheelset', 'bogie', 'car'"
+        )
+    if track["rails"] != 2:
+        raise CaseError(f"track.rails = {track['rails']}: {what} needs two rails with the profiles")
+    for table, key in (("vehicle", "wheel_profile"), ("track", "rail_profile")):
+        if case[table].get(key) is None:
+            raise CaseError(
+                f"{table}.{key} is missing: {what} needs the wheels' and the rails' "
+                'profiles (built in: vehicle.wheel_profile = "S1002", track.rail_profile = '
+                '"60E1")'
+            )
+    wheels = _listed(vehicle["wheel_profile"], _WHEELS[model], "vehicle.wheel_profile")
+    rails = _listed(track["rail_profile"], 2, "track.rail_profile")
+    rail_shapes = [_profile(r, "rail", "track.rail_profile") for r in rails]
+    cache: dict = {}
+    out = []
+    for k in range(len(wheels) // 2):
+        shapes = []
+        for name in wheels[2 * k : 2 * k + 2]:
+            if name not in cache:
+                cache[name] = _profile(name, "wheel", "vehicle.wheel_profile")
+            shapes.append(cache[name])
+        out.append(
+            Wheelset(
+                shapes[0],
+                shapes[1],
+                rail_shapes[0],
+                rail_shapes[1],
+                wheel_radius_m=vehicle["wheel_radius_m"],
+                flange_back_distance_m=vehicle.get("flange_back_distance_m") or 1.360,
+                gauge_m=track.get("gauge_m") or 1.435,
+                inclination=track.get("rail_inclination") or "1:40",
+                youngs_modulus_pa=case["rail"]["youngs_modulus_pa"],
+                poisson_ratio=case["rail"]["poisson_ratio"],
+                reference_normal_force_n=vehicle["axle_load_n"] / 2.0,
+            )
+        )
+    return out
+
+
+#: The kernel's tables span the wheel's lateral position relative to its rail by this either
+#: side, every ``KERNEL_STEP_M`` (jumps bracketed as in ``contact_table``).
+KERNEL_RANGE_M = 0.010
+KERNEL_STEP_M = 1.0e-4
+
+
+def _filled(values: np.ndarray) -> np.ndarray:
+    """``values`` with every NaN row (a conformal contact, where Hertz's theory does not apply)
+    given the value of the nearest row where it does (docs/wheel-rail-geometry.md)."""
+    good = np.flatnonzero(np.isfinite(values))
+    if good.size == 0:
+        raise CaseError(
+            "contact geometry: no row of the table has a Hertz contact (every one is conformal): "
+            "expected profiles whose lateral curvatures add up to more than zero somewhere"
+        )
+    rows = np.arange(values.size)
+    nearest = good[np.abs(rows[:, None] - good[None, :]).argmin(axis=1)]
+    return values[nearest]
+
+
+def kernel_geometry_spec(
+    wheelset: Wheelset, lateral_range_m: float = KERNEL_RANGE_M, step_m: float = KERNEL_STEP_M
+) -> list:
+    """What the kernel takes for the two wheels of ``wheelset`` (left, then right): each wheel's
+    table over its lateral position relative to its rail head, with the roll held at zero (each
+    wheel then touches on its own, so a row depends on that wheel and rail alone), in the track
+    frame (docs/wheel-rail-geometry.md, "In the dynamic model")."""
+    table = contact_table(wheelset, lateral_range_m, step_m, solve_roll=False)
+    y = table["lateral_displacement_m"]
+    centre = int(np.argmin(np.abs(y)))
+    reference_radius = 0.5 * sum(
+        float(np.interp(0.0, y, table[f"rolling_radius_m_{w}"])) for w in ("left", "right")
+    )
+    out = []
+    for name, sign in (("left", 1.0), ("right", -1.0)):
+        col = {k: table[f"{k}_{name}"] for k in PER_WHEEL}
+        moved = np.abs(np.diff(col["wheel_contact_m"]))
+        jumps = np.flatnonzero(moved > JUMP_STEP_M + JUMP_RATE * np.diff(y))
+        height = col["axle_height_m"]
+        out.append(
+            {
+                "side": sign,
+                "lateral_m": np.ascontiguousarray(y),
+                "rail_lateral_m": sign * col["rail_contact_m"],
+                "height_m": np.ascontiguousarray(col["contact_z_m"]),
+                "wheel_lateral_m": sign * col["wheel_contact_m"],
+                "rolling_radius_m": np.ascontiguousarray(col["rolling_radius_m"]),
+                "contact_angle_rad": np.ascontiguousarray(col["contact_angle_rad"]),
+                "lift_m": height - height[centre],
+                "hertz_constant_n_per_m1_5": _filled(col["hertz_constant_n_per_m1_5"]),
+                "semi_axis_rolling_m": _filled(col["semi_axis_rolling_m"]),
+                "semi_axis_lateral_m": _filled(col["semi_axis_lateral_m"]),
+                "jumps": [int(i) for i in jumps],
+                "reference_force_n": float(wheelset.reference_normal_force_n),
+                "reference_radius_m": reference_radius,
+            }
+        )
     return out

@@ -436,6 +436,13 @@ CHANNEL_LABELS = {
     "spin_moment_n_m": ("spin creep moment on the wheel", "N m"),
     "rail_displacement_at_contact_m": ("vertical rail displacement under the wheel", "m"),
     "wheel_displacement_m": ("vertical wheel displacement", "m"),
+    "contact_on_rail_m": ("lateral place of the contact on the rail head (y from its centre)", "m"),
+    "contact_on_wheel_m": ("lateral place of the contact on the wheel (y from taping line)", "m"),
+    "contact_angle_rad": ("contact angle (positive where the rail rises to the field side)", "rad"),
+    "rolling_radius_m": ("rolling radius at the contact", "m"),
+    "track_lateral_force_n": ("lateral contact force Y on the wheel along the track's y", "N"),
+    "track_vertical_force_n": ("vertical contact force Q on the wheel", "N"),
+    "y_over_q": ("ratio Y/Q of the track forces (0 without contact)", "1"),
     "sleeper_moment_n_m": ("bending moment in the sleeper", "N m"),
     "ballast_force_n": ("total ballast force under the sleeper (compressive positive)", "N"),
     "pad_force_n": ("vertical pad force (compressive positive)", "N"),
@@ -498,7 +505,7 @@ def rail_coordinate(n_rails: int) -> tuple:
 
 
 #: Per-wheel channels: every kernel record except time, in the kernel's order.
-_PER_WHEEL = tuple(_core.wheel_channels())
+_PER_WHEEL = (*_core.wheel_channels(), "y_over_q")
 
 
 def netcdf_layout(shapes: dict, case: Optional[dict]) -> dict:

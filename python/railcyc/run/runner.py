@@ -485,7 +485,28 @@ def summarise(run_dir: RunDirectory, sim: Simulation, wall_s: float) -> dict:
     summary["wheel_extremes"] = extremes.result(
         static_load, track["bay_length_m"], track["bays"], lap_s
     )
+    if model.contact_geometry:
+        summary["track_forces"] = _track_forces(run_dir, model)
     return summary
+
+
+def _track_forces(run_dir: RunDirectory, model) -> dict:
+    """With the profiles: each wheel's largest ``|Y/Q|`` over the run, and per rail the largest
+    lateral force ``|Y|`` any of its wheels puts on it (docs/case-format.md, summary.json)."""
+    n_w = model.vehicle.n_wheels
+    ratio, lateral = np.zeros(n_w), np.zeros(n_w)
+    for chunk in run_dir.iter_chunks(("y_over_q", "track_lateral_force_n")):
+        if chunk["y_over_q"].size:
+            ratio = np.maximum(ratio, np.abs(chunk["y_over_q"]).max(axis=0))
+            lateral = np.maximum(lateral, np.abs(chunk["track_lateral_force_n"]).max(axis=0))
+    rails = np.asarray(model.vehicle.wheel_rail)
+    return {
+        "max_abs_y_over_q": ratio,
+        "max_abs_y_over_q_any_wheel": float(ratio.max()),
+        "max_lateral_force_n_per_rail": [
+            float(lateral[rails == r].max(initial=0.0)) for r in range(model.rails)
+        ],
+    }
 
 
 class _Extremes:

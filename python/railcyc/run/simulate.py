@@ -35,8 +35,20 @@ __all__ = [
     "StabilityReport",
 ]
 
-#: Records kept per wheel, in the kernel's order (docs/case-format.md channel names).
-WHEEL_CHANNELS = tuple(_core.wheel_channels())
+#: Every channel the kernel records per wheel, in its order.
+_KERNEL_WHEEL_CHANNELS = tuple(_core.wheel_channels())
+#: Of those, the contact geometry's: a run keeps them only with profile keys
+#: (docs/case-format.md, "Channels").
+GEOMETRY_CHANNELS = (
+    "contact_on_rail_m",
+    "contact_on_wheel_m",
+    "contact_angle_rad",
+    "rolling_radius_m",
+    "track_lateral_force_n",
+    "track_vertical_force_n",
+)
+#: Records every run keeps per wheel, in the kernel's order (docs/case-format.md channel names).
+WHEEL_CHANNELS = tuple(c for c in _KERNEL_WHEEL_CHANNELS if c not in GEOMETRY_CHANNELS)
 
 #: The step must stay this far inside the RK4 stability region (a safety factor on h).
 STABILITY_MARGIN = 0.8
@@ -62,6 +74,10 @@ def _kernel(
 
 #: Newton steps the static solve may take before it counts as not converging.
 STATIC_MAX_ITERATIONS = 60
+#: With the wheel and rail profiles: the tangent leaves out how the rail's lateral motion moves
+#: the contact (docs/wheel-rail-geometry.md, "One right-hand side"), so Newton's steps converge
+#: linearly there. Measured: 95 steps for a cone of conicity 0.2 on weak primary springs.
+STATIC_MAX_ITERATIONS_PROFILES = 300
 
 
 def _singular_static_error(model: Model, coordinate: int) -> CaseError:
@@ -116,7 +132,7 @@ def _solve_static(model: Model, static_force, ground_stiffness) -> np.ndarray:
     out = core.static_equilibrium(
         v.total_wheel_load_n / v.n_wheels,
         np.ascontiguousarray(ground_stiffness, dtype=float),
-        STATIC_MAX_ITERATIONS,
+        STATIC_MAX_ITERATIONS_PROFILES if model.contact_geometry else STATIC_MAX_ITERATIONS,
     )
     if isinstance(out, _core.StaticSingular):
         raise _singular_static_error(model, out.coordinate)
@@ -650,8 +666,10 @@ class Simulation:
         """Advance ``steps`` steps: the records of this chunk as named channels."""
         t, w, p = self.core.run(int(steps))
         out = {"time_s": t}
-        for i, name in enumerate(WHEEL_CHANNELS):
-            out[name] = w[:, :, i]
+        profiled = bool(self.model.contact_geometry)
+        for i, name in enumerate(_KERNEL_WHEEL_CHANNELS):
+            if profiled or name not in GEOMETRY_CHANNELS:
+                out[name] = w[:, :, i]
         for name, (start, count, shape) in self.probe_layout.items():
             block = p[:, start : start + count]
             # shape None: a (records, count) block; a tuple: each record reshaped to it

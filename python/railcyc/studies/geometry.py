@@ -10,15 +10,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import CaseError, RunIOError
+from ..errors import RunIOError
 from ..model.contact_geometry import (
     JUMP_RESOLUTION_M,
-    Wheelset,
+    case_wheelsets,
     contact_table,
     equivalent_conicity,
     flange_contact_onset_m,
 )
-from ..model.transverse_profiles import TransverseProfile, built_in_profile, read_profile
 from ..run.lock import RunFolderLock
 from ..run.output import make_output_folder
 
@@ -26,73 +25,6 @@ __all__ = ["case_wheelsets", "write_geometry", "CONICITY_AMPLITUDES_M"]
 
 #: The amplitudes of EN 15302's equivalent conicity that the summary reports.
 CONICITY_AMPLITUDES_M = (0.001, 0.002, 0.003, 0.004, 0.005, 0.006)
-#: Wheels per vehicle model that has wheelsets.
-_WHEELS = {"wheelset": 2, "bogie": 4, "car": 8}
-
-
-def _profile(value: str, kind: str, key: str) -> TransverseProfile:
-    if value in ("S1002", "60E1"):
-        return built_in_profile(value, kind)
-    return read_profile(value, kind, key)
-
-
-def _listed(value, count: int, key: str) -> list:
-    if isinstance(value, str):
-        return [value] * count
-    if not isinstance(value, list) or len(value) != count:
-        raise CaseError(
-            f"{key} = {value!r}: expected one profile, or a list of {count} (one per "
-            f"{'wheel' if 'wheel' in key else 'rail'})"
-        )
-    return list(value)
-
-
-def case_wheelsets(case: dict) -> list[Wheelset]:
-    """The wheelsets of a resolved case with profile keys, wheel ``2k`` left and ``2k + 1``
-    right of wheelset ``k``."""
-    vehicle, track = case["vehicle"], case["track"]
-    model = vehicle["model"]
-    if model not in _WHEELS:
-        raise CaseError(
-            f"vehicle.model = {model!r}: railcyc geometry needs a rigid wheelset: expected "
-            "one of 'wheelset', 'bogie', 'car'"
-        )
-    if track["rails"] != 2:
-        raise CaseError(f"track.rails = {track['rails']}: railcyc geometry needs two rails")
-    for table, key in (("vehicle", "wheel_profile"), ("track", "rail_profile")):
-        if case[table].get(key) is None:
-            raise CaseError(
-                f"{table}.{key} is missing: railcyc geometry needs the wheels' and the rails' "
-                'profiles (built in: vehicle.wheel_profile = "S1002", track.rail_profile = '
-                '"60E1")'
-            )
-    wheels = _listed(vehicle["wheel_profile"], _WHEELS[model], "vehicle.wheel_profile")
-    rails = _listed(track["rail_profile"], 2, "track.rail_profile")
-    rail_shapes = [_profile(r, "rail", "track.rail_profile") for r in rails]
-    cache: dict = {}
-    out = []
-    for k in range(len(wheels) // 2):
-        shapes = []
-        for name in wheels[2 * k : 2 * k + 2]:
-            if name not in cache:
-                cache[name] = _profile(name, "wheel", "vehicle.wheel_profile")
-            shapes.append(cache[name])
-        out.append(
-            Wheelset(
-                shapes[0],
-                shapes[1],
-                rail_shapes[0],
-                rail_shapes[1],
-                wheel_radius_m=vehicle["wheel_radius_m"],
-                flange_back_distance_m=vehicle.get("flange_back_distance_m") or 1.360,
-                gauge_m=track.get("gauge_m") or 1.435,
-                inclination=track.get("rail_inclination") or "1:40",
-                youngs_modulus_pa=case["rail"]["youngs_modulus_pa"],
-                poisson_ratio=case["rail"]["poisson_ratio"],
-                reference_normal_force_n=vehicle["axle_load_n"] / 2.0,
-            )
-        )
-    return out
 
 
 def _summary(table: dict) -> dict:
