@@ -1,24 +1,28 @@
 """The kernel with the residual flexibility R (``rail.residual_flexibility = true``): the
-measurements of docs/residual-flexibility.md, "In the kernel".
+measurements of docs/residual-flexibility.md, "In the kernel" and "The accuracy bars". A fast
+source of docs/page_numbers.py (its blocks are the tables of both parts, with their findings):
 
-    nice python docs/residual_kernel.py            # static, impact, harmonics and cost
-    nice python docs/residual_kernel.py harmonics  # one of them
+    python docs/page_numbers.py regenerate residual_kernel  # every block (2-3 min on 2 cores)
+    nice python docs/residual_kernel.py static impact harmonics tangential  # print these
+    nice python docs/residual_kernel.py cost       # the cost table (a timing: not on the page)
 
-1. The static start (wheelset, gravity on, 20 bays) against the modes alone below 40 kHz.
-2. The hanging-sleeper impact (1 mm, 40 m/s, the window of tests/test_standard_preset.py):
-   the half-track on 60 bays and the two-rail track on 20, the paper's modes + R against the
-   standard preset's modes alone and its 2x and 4x harmonics (the modes-only references).
-3. The sleeper-passing harmonics k = 1..8 of the contact force on a smooth half-track (the
-   `paper` preset's track and wheel, 40 bays, 18 m/s), over 11 bays from 3 m of travel, against
-   the modes alone below 40 kHz.
-4. The mean tangential forces of a yawed (2 mrad) and of a driven (creepage 2e-3) wheelset on
-   20 bays at 40 m/s, from 0.03 s to 0.1 s, against the standard preset with and without R.
-5. The cost per simulated second: the paper's modes + R against the paper's modes alone and the
-   standard preset, alternating runs of the same case.
+The models (``PAPER`` ... ``MODES_ONLY_4X``): the ``paper`` preset, the paper's modes + R, the
+``standard`` preset (the default: its modes + R), and, kept for history, the standard preset's
+modes-only content before R (``railcyc.studies.convergence.modes_only_standard``: every mode
+below 20 kHz, 4 kHz laterally, no R, 1.8e-5 s), against which R was first measured.
 
-In 2-4 "the standard preset" is its modes-only content before R
-(``railcyc.studies.convergence.modes_only_standard``: every mode below 20 kHz, 4 kHz laterally),
-the reference those tables were measured against; the preset itself is now that of 6.
+1. ``static``: the static start (wheelset, gravity on, 20 bays) against the modes alone below
+   40 kHz.
+2. ``impact``: the hanging-sleeper impact (1 mm, 40 m/s, the window of
+   tests/test_standard_preset.py, every step recorded) on the half-track on 60 and 20 bays and
+   the two-rail track on 20, against the modes-only content's 4x harmonics.
+3. ``harmonics``: the sleeper-passing harmonics k = 1..8 of the contact force on a smooth
+   half-track (the `paper` preset's track and wheel, 40 bays, 18 m/s), over 11 bays from 3 m of
+   travel, against the modes alone below 40 kHz.
+4. ``tangential``: the mean tangential forces of a yawed (2 mrad) and of a driven (creepage
+   2e-3) wheelset on 20 bays at 40 m/s, from 0.03 s to 0.1 s.
+5. ``cost``: the cost per simulated second: the paper's modes + R against the paper's modes
+   alone and the standard preset, alternating runs of the same case.
 6. ``references``: the references of the standard preset's accuracy bars, computed once and
    stored in tests/data/standard_references.json (a few minutes): every bar case of
    ``railcyc.studies.convergence.BAR_CASES`` with every mode below 40 kHz (no R) and with four
@@ -44,6 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from railcyc.case import resolve_case
+from railcyc.model import build_model
 from railcyc.run.simulate import Simulation
 from railcyc.studies.convergence import (
     BAR_CASES,
@@ -62,103 +67,109 @@ REFERENCES = Path(__file__).resolve().parents[1] / "tests" / "data" / "standard_
 BAY_M = 0.6
 
 
-def _static_rail_displacement(rail: dict, x_m: float) -> float:
-    """The rail head's vertical displacement at wheel 0 after the static start of the paper's
-    case on 20 bays with the wheelset at ``x_m`` and the ``[rail]`` keys ``rail``."""
-    user = {"preset": "paper", "track": {"bays": 20}, "run": {"start_position_m": x_m}}
+#: The paper's modal content on a 20-bay ring: its 60-bay cut-offs (35 modes per direction).
+PAPER_20 = {"modes_vertical": 34, "modes_lateral": 34, "modes_torsion": 34}
+#: The models of the tables, by the label the page gives them: the ``paper`` preset, the paper's
+#: modes + R, the ``standard`` preset (the default: its modes + R), and, kept for history, the
+#: standard preset's modes-only content before R (``modes_only_standard``: every mode below
+#: 20 kHz, 4 kHz laterally, no R, 1.8e-5 s), against which R was first measured.
+PAPER = "paper"
+PAPER_R = "paper + R"
+STANDARD = "standard (default)"
+MODES_ONLY = "modes-only standard (before R)"
+MODES_ONLY_R = "modes-only standard + R"
+MODES_40KHZ = "modes below 40 kHz"
+MODES_ONLY_4X = "modes-only standard, 4x harmonics"
+
+
+def _paper(rail: dict, residual: bool) -> dict:
+    return {"preset": "paper", "rail": {**rail, "residual_flexibility": True} if residual else rail}
+
+
+def _static_rail_displacement(user: dict, x_m: float) -> float:
+    """The rail head's vertical displacement at wheel 0 after the static start of ``user`` on 20
+    bays with the wheelset at ``x_m``."""
+    user = merge_tables(user, {"track": {"bays": 20}, "run": {"start_position_m": x_m}})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
-        sim = Simulation(resolve_case({**user, "rail": rail}), check_stability=False)
+        sim = Simulation(resolve_case(user), check_stability=False)
     return float(sim.static_contact.rail_displacement_at_contact_m[0])
 
 
-def static_table() -> None:
-    print("Static rail head displacement at the contact under the wheelset (gravity on, 20")
-    print("bays), against the modes alone with every mode below 40 kHz:")
-    print()
-    paper = {"modes_vertical": 34, "modes_lateral": 34, "modes_torsion": 34}
+POSITIONS = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
+
+
+def static_errors() -> dict:
+    """The static start's rail head displacement at the contact under the wheelset (gravity on,
+    20 bays), per model and position, relative to the modes alone below 40 kHz (%)."""
     rows = {
-        "paper's content, modes alone": paper,
-        "paper's content + R": {**paper, "residual_flexibility": True},
-        "standard preset": {"max_frequency_hz": 20000.0, "max_frequency_lateral_hz": 4000.0},
+        PAPER: _paper(PAPER_20, False),
+        PAPER_R: _paper(PAPER_20, True),
+        STANDARD: {},
+        MODES_ONLY: modes_only_standard({}),
     }
-    positions = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
-    ref = {
-        w: _static_rail_displacement({"max_frequency_hz": 40000.0}, x) for w, x in positions.items()
+    reference = {"preset": "paper", "rail": {"max_frequency_hz": 40000.0}}
+    ref = {w: _static_rail_displacement(reference, x) for w, x in POSITIONS.items()}
+    return {
+        name: {
+            w: 100 * (_static_rail_displacement(user, x) / ref[w] - 1) for w, x in POSITIONS.items()
+        }
+        for name, user in rows.items()
     }
-    print("| model | " + " | ".join(positions) + " |")
-    print("|---|---|---|")
-    for name, rail in rows.items():
-        cells = [
-            f"{100 * (_static_rail_displacement(rail, x) / ref[w] - 1):+.3f} %"
-            for w, x in positions.items()
-        ]
-        print(f"| {name} | " + " | ".join(cells) + " |", flush=True)
-    print()
 
 
-def impact_table() -> None:
-    print("Hanging-sleeper impact (1 mm, 40 m/s): max and min contact force over the static load")
-    print()
-    print("| track | model | max / static | min / static | wall s |")
-    print("|---|---|---|---|---|")
-    for label, track in (
-        ("1 rail, 60 bays", {"rails": 1, "bays": 60}),
-        ("2 rails, 20 bays", {"rails": 2, "bays": 20}),
-    ):
-        standard = modes_only_standard({"track": track})
-        n = highest_harmonics(standard)
-        rows = [
-            ("paper's modes", {"preset": "paper", "track": track}),
-            (
-                "paper's modes + R",
-                {"preset": "paper", "track": track, "rail": {"residual_flexibility": True}},
+IMPACT_TRACKS = {
+    "1 rail, 60 bays": {"rails": 1, "bays": 60},
+    "1 rail, 20 bays": {"rails": 1, "bays": 20},
+    "2 rails, 20 bays": {"rails": 2, "bays": 20},
+}
+
+
+def impact_extremes() -> dict:
+    """Hanging-sleeper impact (1 mm, 40 m/s, every step recorded): max and min contact force
+    over the static load, per track and model."""
+    out = {}
+    for label, track in IMPACT_TRACKS.items():
+        over = {"track": track, "run": {"record_every": 1}}
+        modes_only = modes_only_standard(over)
+        n = highest_harmonics(modes_only)
+        paper = PAPER_20 if track["bays"] == 20 else {}  # on 20 bays its 60-bay cut-offs
+        rows = {
+            PAPER: merge_tables(_paper(paper, False), over),
+            PAPER_R: merge_tables(_paper(paper, True), over),
+            STANDARD: over,
+            MODES_ONLY: modes_only,
+            # counts instead of the cut-offs: four times the harmonics, still without R
+            MODES_ONLY_4X: modes_only_standard(
+                {**over, "rail": {f"modes_{d}": 8 * h for d, h in n.items()}}
             ),
-            ("standard (modes alone)", standard),
-            (
-                "standard, 4x harmonics",
-                {**standard, "rail": {f"modes_{d}": 8 * h for d, h in n.items()}},
-            ),
-        ]
-        if track["bays"] == 20:  # the paper's content on 20 bays: its 60-bay cut-offs
-            counts = {"modes_vertical": 34, "modes_lateral": 34, "modes_torsion": 34}
-            rows[0] = (rows[0][0], {**rows[0][1], "rail": counts})
-            rows[1] = (rows[1][0], {**rows[1][1], "rail": {**counts, "residual_flexibility": True}})
-        for name, user in rows:
-            t0 = time.perf_counter()
-            mx, mn = hanging_sleeper_extremes(user)
-            wall = time.perf_counter() - t0
-            print(f"| {label} | {name} | {mx:.5f} | {mn:.5f} | {wall:.0f} |", flush=True)
-    print()
+        }
+        out[label] = {name: list(hanging_sleeper_extremes(user)) for name, user in rows.items()}
+    return out
 
 
-def _sleeper_passing(user: dict, speed_m_per_s: float = 18.0) -> tuple:
+def _sleeper_passing(user: dict, speed_m_per_s: float = 18.0) -> dict:
     """Amplitudes (N) of the contact force's harmonics k = 1..8 of the bay over 11 whole bays
     from 3 m of travel, and the force's range over them (N), on 40 bays of one rail."""
     run = {"speed_m_per_s": speed_m_per_s, "record_every": 1, "start_position_m": 0.0}
-    return sleeper_passing_harmonics(
-        merge_tables(user, {"track": {"rails": 1, "bays": 40}, "run": run})
-    )
+    user = merge_tables(user, {"track": {"rails": 1, "bays": 40}, "run": run})
+    amps, span = sleeper_passing_harmonics(user)
+    modes = build_model(resolve_case(user)).basis.n_modes
+    return {"harmonics_n": amps, "range_n": span, "modes": int(modes)}
 
 
-def harmonics_table() -> None:
-    print("Sleeper-passing harmonics of the contact force, smooth half-track (paper's track and")
-    print("wheel, 40 bays, 18 m/s), amplitudes in N over 11 bays from 3 m:")
-    print()
+def sleeper_passing() -> dict:
+    """The sleeper-passing harmonics of the contact force on the smooth half-track of the
+    paper's track and wheel (40 bays, 18 m/s), per model."""
     rows = {
-        "paper's modes": {"preset": "paper"},
-        "paper's modes + R": {"preset": "paper", "rail": {"residual_flexibility": True}},
-        "standard (modes alone)": modes_only_standard({}),
-        "standard + R": modes_only_standard({"rail": {"residual_flexibility": True}}),
-        "modes below 40 kHz": modes_only_standard({"rail": {"max_frequency_hz": 40000.0}}),
+        PAPER: {"preset": "paper"},
+        PAPER_R: _paper({}, True),
+        STANDARD: {},
+        MODES_ONLY: modes_only_standard({}),
+        MODES_ONLY_R: modes_only_standard({"rail": {"residual_flexibility": True}}),
+        MODES_40KHZ: modes_only_standard({"rail": {"max_frequency_hz": 40000.0}}),
     }
-    print("| model | " + " | ".join(f"k={k}" for k in range(1, 9)) + " | range |")
-    print("|---|" + "---|" * 9)
-    for name, user in rows.items():
-        amps, span = _sleeper_passing(user)
-        cells = " | ".join(f"{a:.0f}" for a in amps)
-        print(f"| {name} | {cells} | {span:.0f} |", flush=True)
-    print()
+    return {name: _sleeper_passing(user) for name, user in rows.items()}
 
 
 def _mean_creep_forces(user: dict, vehicle: dict) -> tuple:
@@ -167,26 +178,121 @@ def _mean_creep_forces(user: dict, vehicle: dict) -> tuple:
     return mean_creep_forces(merge_tables(user, over))
 
 
-def tangential_table() -> None:
-    print("Mean tangential forces on wheel 0 (N), 20 bays, 40 m/s, from 0.03 s to 0.1 s:")
-    print()
-    paper = {"modes_vertical": 34, "modes_lateral": 34, "modes_torsion": 34}
+def tangential_forces() -> dict:
+    """The mean creep forces on wheel 0 (N) of a wheelset yawed by 2 mrad (lateral) and of one
+    driven at a creepage of 2e-3 (longitudinal), 20 bays, 40 m/s, from 0.03 s to 0.1 s."""
     rows = {
-        "paper's content": {"preset": "paper", "rail": paper},
-        "paper's content + R": {
-            "preset": "paper",
-            "rail": {**paper, "residual_flexibility": True},
-        },
-        "standard (modes alone)": modes_only_standard({}),
-        "standard + R": modes_only_standard({"rail": {"residual_flexibility": True}}),
+        PAPER: _paper(PAPER_20, False),
+        PAPER_R: _paper(PAPER_20, True),
+        STANDARD: {},
+        MODES_ONLY: modes_only_standard({}),
+        MODES_ONLY_R: modes_only_standard({"rail": {"residual_flexibility": True}}),
     }
-    print("| model | yawed: lateral | driven: longitudinal |")
-    print("|---|---|---|")
-    for name, user in rows.items():
-        lateral = _mean_creep_forces(user, {"yaw_angle_rad": 2e-3})[1]
-        longitudinal = _mean_creep_forces(user, {"traction_creepage": 2e-3})[0]
-        print(f"| {name} | {lateral:.0f} | {longitudinal:.0f} |", flush=True)
-    print()
+    return {
+        name: {
+            "yawed_lateral_n": _mean_creep_forces(user, {"yaw_angle_rad": 2e-3})[1],
+            "driven_longitudinal_n": _mean_creep_forces(user, {"traction_creepage": 2e-3})[0],
+        }
+        for name, user in rows.items()
+    }
+
+
+#: The kernel's tables of docs/residual-flexibility.md, "In the kernel", by block.
+KERNEL_TABLES = {
+    "static": static_errors,
+    "impact": impact_extremes,
+    "harmonics": sleeper_passing,
+    "tangential": tangential_forces,
+}
+
+
+def _render_static(static: dict) -> dict:
+    rows = ["| model | " + " | ".join(POSITIONS) + " |", "|---|---|---|"]
+    for name, errors in static.items():
+        rows.append(f"| {name} | " + " | ".join(f"{errors[w]:+.3f} %" for w in POSITIONS) + " |")
+    worst = {name: max(abs(v) for v in errors.values()) for name, errors in static.items()}
+    findings = (
+        f"The paper's modes alone miss the reference by up to {worst[PAPER]:.2f} %, with R by "
+        f"{worst[PAPER_R]:.2f} %; the standard preset is within {worst[STANDARD]:.3f} % and the "
+        f"modes-only content before R within {worst[MODES_ONLY]:.2f} %. The reference falls "
+        "short by its own 1/N tail, and the thickness-shear family's part is one that only R "
+        "holds: both are of the size of the errors with R."
+    )
+    return {"static": "\n".join(rows), "static_findings": findings}
+
+
+def _render_impact(impact: dict) -> dict:
+    names = list(next(iter(impact.values())))
+    rows = ["| track | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for label, models in impact.items():
+        cells = [f"{models[n][0]:.5f}, {models[n][1]:.5f}" for n in names]
+        rows.append(f"| {label} | " + " | ".join(cells) + " |")
+
+    def off(name: str) -> float:  # largest distance from the 4x run, in % of the load
+        return max(
+            100 * abs(a - b)
+            for models in impact.values()
+            for a, b in zip(models[name], models[MODES_ONLY_4X])
+        )
+
+    findings = (
+        f"Against the modes-only 4x runs, the paper's modes + R stay within {off(PAPER_R):.2f} % "
+        f"of the load on one rail and on two, the standard preset within {off(STANDARD):.2f} % "
+        f"and the modes-only content within {off(MODES_ONLY):.2f} % (bar: 0.3 %). The paper's "
+        f"modes alone miss by up to {off(PAPER):.1f} %."
+    )
+    return {"impact": "\n".join(rows), "impact_findings": findings}
+
+
+def _render_harmonics(harmonics: dict) -> dict:
+    rows = [
+        "| model | modes | " + " | ".join(f"k={k}" for k in range(1, 9)) + " | range |",
+        "|---|---|" + "---|" * 9,
+    ]
+    for name, h in harmonics.items():
+        cells = " | ".join(f"{a:.0f}" for a in h["harmonics_n"])
+        rows.append(f"| {name} | {h['modes']} | {cells} | {h['range_n']:.0f} |")
+    ref = harmonics[MODES_40KHZ]
+
+    def off(name: str) -> tuple:  # largest relative miss over the harmonics, and the range's
+        h = harmonics[name]
+        worst = max(abs(a / b - 1) for a, b in zip(h["harmonics_n"], ref["harmonics_n"]))
+        return 100 * worst, 100 * abs(h["range_n"] / ref["range_n"] - 1)
+
+    def high(name: str) -> float:  # k = 6..8 against the reference's
+        return sum(harmonics[name]["harmonics_n"][5:]) / sum(ref["harmonics_n"][5:])
+
+    findings = (
+        f"Against the modes below 40 kHz, the paper's modes + R are within {off(PAPER_R)[0]:.1f} "
+        f"% on every harmonic and {off(PAPER_R)[1]:.1f} % on the range, the standard preset "
+        f"within {off(STANDARD)[0]:.1f} % and {off(STANDARD)[1]:.1f} %. Without R the modes miss "
+        "k = 6..8, which come from the rail's local deflection between the seat and the wheel: "
+        f"the paper's modes give {high(PAPER):.2f} and the modes-only content before R "
+        f"{high(MODES_ONLY):.2f} of the reference's sum of them. The two references (the 40 kHz "
+        f"modes and the modes-only content + R, {harmonics[MODES_ONLY_R]['modes']} modes "
+        f"against the paper's {harmonics[PAPER]['modes']}) differ by "
+        f"{off(MODES_ONLY_R)[1]:.1f} % on the range themselves."
+    )
+    return {"harmonics": "\n".join(rows), "harmonics_findings": findings}
+
+
+def _render_tangential(tangential: dict) -> dict:
+    rows = ["| model | yawed: lateral | driven: longitudinal |", "|---|---|---|"]
+    for name, t in tangential.items():
+        rows.append(f"| {name} | {t['yawed_lateral_n']:.0f} | {t['driven_longitudinal_n']:.0f} |")
+
+    def off(name: str) -> float:  # largest relative distance from the modes-only content (%)
+        return max(
+            100 * abs(tangential[name][k] / tangential[ref][k] - 1)
+            for ref in (MODES_ONLY, MODES_ONLY_R)
+            for k in ("yawed_lateral_n", "driven_longitudinal_n")
+        )
+
+    findings = (
+        f"The paper's content + R is within {off(PAPER_R):.2f} % of the modes-only content before "
+        f"R, with and without R, and the standard preset within {off(STANDARD):.2f} %."
+    )
+    return {"tangential": "\n".join(rows), "tangential_findings": findings}
 
 
 def cost_table(repeats: int = 3, duration_s: float = 0.05) -> None:
@@ -247,19 +353,32 @@ def write_references(only: list) -> None:
     print(f"wrote {REFERENCES}")
 
 
+RENDERERS = {
+    "static": _render_static,
+    "impact": _render_impact,
+    "harmonics": _render_harmonics,
+    "tangential": _render_tangential,
+}
+
+
 def _pair(value, refs) -> str:
     return ", ".join(f"{value - r:+.5f}" for r in refs)
 
 
-def measure() -> dict:
-    """The standard preset on every bar case, beside the stored references (a page_numbers
-    source: docs/residual-flexibility.md, "The accuracy bars")."""
+def measure(parts=None) -> dict:
+    """The standard preset on every bar case, beside the stored references
+    (docs/residual-flexibility.md, "The accuracy bars"), and the kernel's tables of "In the
+    kernel" (``parts``: some of ``KERNEL_TABLES``; default every one)."""
     stored = json.loads(REFERENCES.read_text())
-    return {
+    out = {
         "standard": standard_bars(),
         "references": {name: stored[name] for name in REFERENCE_MODELS},
         "references_made": stored["made"],
     }
+    out["kernel"] = {
+        name: KERNEL_TABLES[name]() for name in (KERNEL_TABLES if parts is None else parts)
+    }
+    return out
 
 
 def render_blocks(output: dict) -> dict:
@@ -312,12 +431,15 @@ def render_blocks(output: dict) -> dict:
             f"| corrugation growth, {wavelength:.1f} mm [dB per 10^6 passages] | {v:.1f} | "
             f"{r[0]:.1f} | {r[1]:.1f} | {rel} |"
         )
-    return {"bars": "\n".join(rows)}
+    blocks = {"bars": "\n".join(rows)}
+    for name, table in output.get("kernel", {}).items():
+        blocks.update(RENDERERS[name](table))
+    return blocks
 
 
 def bars_table() -> None:
     """The standard preset on every bar case against the stored references."""
-    print(render_blocks(measure())["bars"])
+    print(render_blocks(measure(parts=()))["bars"])
     print()
 
 
@@ -327,16 +449,12 @@ if __name__ == "__main__" and "--json" in sys.argv:
 
     script_main(__doc__, measure, render_blocks)
 elif __name__ == "__main__":
-    which = sys.argv[1:] or ["static", "impact", "harmonics", "tangential", "cost"]
+    which = sys.argv[1:] or [*KERNEL_TABLES, "cost"]
     t0 = time.perf_counter()
-    if "static" in which:
-        static_table()
-    if "impact" in which:
-        impact_table()
-    if "harmonics" in which:
-        harmonics_table()
-    if "tangential" in which:
-        tangential_table()
+    for name in KERNEL_TABLES:
+        if name in which:
+            for block, text in RENDERERS[name](KERNEL_TABLES[name]()).items():
+                print(f"--- {block}\n{text}\n", flush=True)
     if "cost" in which:
         cost_table()
     if "references" in which:
