@@ -230,6 +230,15 @@ SOURCES = (
         pages=("docs/corrugation.md",),
     ),
     Source(
+        name="standard_convergence",
+        script="docs/standard_convergence.py",
+        kind="slow",
+        inputs=(),
+        why="about 50 hanging-sleeper runs with up to 3600 modes per rail and three eigenvalue "
+        "searches: 3 min on 2 cores under load, a third of the fast sources' 10 min in CI",
+        pages=("docs/validation.md",),
+    ),
+    Source(
         name="settlement_laps",
         script="docs/settlement_laps.py",
         kind="slow",

@@ -2,30 +2,36 @@
 R (every rail mode below 20 kHz, laterally below 4 kHz, no R, a step of 1.8e-5 s), the tables of
 docs/validation.md, "Convergence of the standard preset". Every case here is the standard preset
 with that content (``modes_only_standard``) unless it names its own; the standard preset's bars
-with R are docs/residual_kernel.py's.
+with R are docs/residual_kernel.py's. A slow source of docs/page_numbers.py:
 
-    python docs/standard_convergence.py            # about 15 minutes on 2 cores
-    python docs/standard_convergence.py creep      # table 1's two-rail rows and table 3 (10 min)
-    python docs/standard_convergence.py directions # table 2's errors with fewer modes per direction
-    python docs/standard_convergence.py lateral    # the lateral cut-off's table
-    python docs/standard_convergence.py static     # the static table
+    python docs/page_numbers.py regenerate standard_convergence   # about 3 min on 2 cores
+    python docs/standard_convergence.py [PART ...]   # these parts, their numbers (all: the blocks)
 
-0. The half-track's hanging-sleeper impact against the cut-off frequency.
-1. Hanging-sleeper impact (1 mm gap, 40 m/s; max and min contact force over the static load
-   from two bays before the sleeper to three after), half-track on 60 bays and two rails on 20
-   bays, the default against twice and four times its harmonics per direction.
-2. Static head displacement and roll under a 10 kN lateral and a 100 kN vertical head force,
-   over a sleeper and at mid-span, railcyc's assembled linear track against the independent
-   finite-element track of tests/test_standard_preset.py, for the paper's 101 modes, the default
-   and the paper's modes with a static (residual-flexibility) correction at the load point.
-3. The lateral cut-off: the static errors and the two-rail impact at a 2 mrad angle of attack
-   against the lateral modes' cut-off, the other directions at 20 kHz.
+PART is one of ``content cutoff impact static directions lateral creep eigen``:
+
+- content: the modes per rail of that content on the 60 bays, per direction.
+- cutoff: the half-track's hanging-sleeper impact against the cut-off frequency.
+- impact: hanging-sleeper impact (1 mm gap, 40 m/s; max and min contact force over the static
+  load from two bays before the sleeper to three after), half-track on 60 bays and two rails on
+  20 bays, the default against twice and four times its harmonics per direction; and the
+  paper's 101 modes on the half-track against twice and four times theirs.
+- static: static head displacement and roll under a 10 kN lateral and a 100 kN vertical head
+  force, over a sleeper and at mid-span, railcyc's assembled linear track against the
+  independent finite-element track of tests/test_standard_preset.py, for the paper's 101 modes,
+  the default and the paper's modes with a static (residual-flexibility) correction at the load
+  point.
+- directions: the static table's largest error with fewer modes in one direction.
+- lateral: the lateral cut-off: the static errors and the two-rail impact at a 2 mrad angle of
+  attack against the lateral modes' cut-off, the other directions at 20 kHz.
+- creep: the creep forces on the modes up to 2.5 kHz against every mode, on the two-rail impact.
+- eigen: the fastest real eigenvalue of the two-rail track with the creep forces on every mode.
 """
 
 from __future__ import annotations
 
+import json
 import sys
-import time
+from pathlib import Path
 
 import numpy as np
 
@@ -37,6 +43,11 @@ from railcyc.studies.convergence import modal_head_responses, modes_only_standar
 from railcyc.studies.references import fe_head_response, section_matrix
 
 BAY_M = 0.6
+#: the static table's loads: where along the 20-bay ring, and which head force
+WHERE = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
+LOADS = [(w, f) for w in WHERE for f in ("lateral", "vertical")]
+STATIC_BASE = {"track": {"bays": 20}, "run": {"gravity_m_per_s2": 0.0}}
+DIRECTIONS = ("vertical", "lateral", "torsion")
 
 
 def resolve_case(user: dict) -> dict:
@@ -55,139 +66,200 @@ def highest_harmonics(user: dict) -> dict:
     return _convergence.highest_harmonics(modes_only_standard(user))
 
 
-def impact_table(tracks=((1, 60), (2, 20))) -> None:
-    print("| track | modes per rail | max / static | min / static | wall s (busy machine) |")
-    print("|---|---|---|---|---|")
-    for rails, bays in tracks:
-        track = {"track": {"rails": rails, "bays": bays}}
+def _quantities(force: str) -> tuple:
+    return ("lateral_m", "roll_rad") if force == "lateral" else ("vertical_m", "roll_rad")
+
+
+def _errors_pct(modal: list, fe: list) -> list:
+    """Per load and quantity of the static table, the modal model's error (%) against FE."""
+    return [
+        {q: 100 * (m[q] / e[q] - 1) for q in _quantities(f)}
+        for m, e, (_, f) in zip(modal, fe, LOADS)
+    ]
+
+
+def _fe(case: dict) -> list:
+    return [fe_head_response(case, WHERE[w], f) for w, f in LOADS]
+
+
+def _modal(case: dict) -> list:
+    return modal_head_responses(case, [(WHERE[w], f) for w, f in LOADS])
+
+
+def content() -> dict:
+    """The modes per rail of the modes-only content on the 60 bays, per direction; every
+    direction to 20 kHz; and the paper's."""
+
+    def counts(user: dict) -> dict:
+        basis = build_model(resolve_case(user)).basis
+        return {d: int(np.sum(basis.direction == d)) for d in DIRECTIONS}
+
+    return {
+        "default": counts({}),
+        "every_direction_20khz": counts({"rail": {"max_frequency_lateral_hz": 20000.0}}),
+        "paper": counts({"preset": "paper"}),
+    }
+
+
+CUTOFFS_KHZ = (3, 6, 10, 12, 16, 20, 24, 32)
+
+
+def cutoff_table() -> dict:
+    """The half-track's impact extremes against the cut-off (every mode below it)."""
+    rows = [
+        hanging_sleeper_extremes(
+            {"track": {"rails": 1, "bays": 60}, "rail": {"max_frequency_hz": 1e3 * c}}
+        )
+        for c in CUTOFFS_KHZ
+    ]
+    return {
+        "cutoff_khz": list(CUTOFFS_KHZ),
+        "max": [r[0] for r in rows],
+        "min": [r[1] for r in rows],
+    }
+
+
+def impact_table() -> dict:
+    """The default against 2x and 4x its harmonics, half-track on 60 bays and two rails on
+    20; the paper's modes against 2x and 4x theirs on the half-track."""
+    rows = []
+    for preset, rails, bays in (("standard", 1, 60), ("standard", 2, 20), ("paper", 1, 60)):
+        track = {"preset": preset, "track": {"rails": rails, "bays": bays}}
         n = highest_harmonics(track)
         for factor in (1, 2, 4):
             user = dict(track)
             if factor > 1:
                 user["rail"] = {f"modes_{d}": 2 * factor * h for d, h in n.items()}
+                if preset == "paper":  # the paper's step is fixed: let more modes shorten it
+                    user["run"] = {"time_step_auto": True}
             modes = build_model(resolve_case(user)).basis.n_modes
-            t0 = time.perf_counter()
             mx, mn = hanging_sleeper_extremes(user)
-            label = "default" if factor == 1 else f"{factor}x harmonics"
-            print(
-                f"| {rails} rail(s), {bays} bays, {label} | {modes} | {mx:.5f} | {mn:.5f} | "
-                f"{time.perf_counter() - t0:.0f} |",
-                flush=True,
+            rows.append(
+                {
+                    "preset": preset,
+                    "rails": rails,
+                    "bays": bays,
+                    "factor": factor,
+                    "harmonics": n,
+                    "modes": int(modes),
+                    "max": mx,
+                    "min": mn,
+                }
             )
+            print(rows[-1], flush=True)
+    return {"rows": rows}
 
 
-def direction_table() -> None:
+def direction_table() -> dict:
     """The static table's largest error with fewer harmonics in one direction (the others at
     20 kHz, the lateral modes too): which direction's modes the bar needs."""
-    base = {"track": {"bays": 20}, "run": {"gravity_m_per_s2": 0.0}}
-    where = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
-    loads = [(w, f) for w in where for f in ("lateral", "vertical")]
-    fe = [fe_head_response(resolve_case(base), where[w], f) for w, f in loads]
-    n = highest_harmonics({**base, "rail": {"max_frequency_lateral_hz": 20000.0}})
-    print("| harmonics (vertical, lateral, torsion) | largest static error |")
-    print("|---|---|")
+    fe = _fe(resolve_case(STATIC_BASE))
+    n = highest_harmonics({**STATIC_BASE, "rail": {"max_frequency_lateral_hz": 20000.0}})
     trims = ((1, 1, 1), (1, 0.5, 1), (1, 0.25, 1), (0.5, 1, 1), (1, 1, 0.8))
+    rows = []
     for fv, fl, ft in trims:
         h = {"vertical": int(fv * n["vertical"]), "lateral": int(fl * n["lateral"])}
         h["torsion"] = int(ft * n["torsion"])
-        case = resolve_case({**base, "rail": {f"modes_{d}": 2 * k for d, k in h.items()}})
-        modal = modal_head_responses(case, [(where[w], f) for w, f in loads])
-        worst = max(
-            (
-                100 * (m[q] / e[q] - 1)
-                for m, e, (_, f) in zip(modal, fe, loads)
-                for q in (
-                    ("lateral_m", "roll_rad") if f == "lateral" else ("vertical_m", "roll_rad")
-                )
-            ),
-            key=abs,
-        )
-        print(f"| {h['vertical']}, {h['lateral']}, {h['torsion']} | {worst:+.2f} % |", flush=True)
+        rail = {f"modes_{d}": 2 * k for d, k in h.items()}
+        case = resolve_case({**STATIC_BASE, "rail": rail})
+        basis = build_model(case).basis
+        top = {d: float(basis.frequency_hz[basis.direction == d].max()) for d in DIRECTIONS}
+        errors = _errors_pct(_modal(case), fe)
+        worst = max((v for e in errors for v in e.values()), key=abs)
+        rows.append({"harmonics": h, "highest_hz": top, "worst_pct": worst})
+    return {"harmonics_20khz": n, "rows": rows}
 
 
 def _worst_static_errors(cases: dict) -> dict:
     """For each named case (20 bays, gravity off): the largest relative error (%) of the static
     table's quantities against the FE track, and that of the head's lateral displacement."""
-    where = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
-    loads = [(w, f) for w in where for f in ("lateral", "vertical")]
-    fe = [fe_head_response(next(iter(cases.values())), where[w], f) for w, f in loads]
+    fe = _fe(next(iter(cases.values())))
     out = {}
     for name, case in cases.items():
-        modal = modal_head_responses(case, [(where[w], f) for w, f in loads])
-        errors = {
-            (w, f, q): 100 * (m[q] / e[q] - 1)
-            for m, e, (w, f) in zip(modal, fe, loads)
-            for q in (("lateral_m", "roll_rad") if f == "lateral" else ("vertical_m", "roll_rad"))
-        }
-        lateral = [v for (_, _, q), v in errors.items() if q == "lateral_m"]
-        out[name] = (max(errors.values(), key=abs), max(lateral, key=abs))
+        errors = _errors_pct(_modal(case), fe)
+        lateral = [e["lateral_m"] for e in errors if "lateral_m" in e]
+        out[name] = (max((v for e in errors for v in e.values()), key=abs), max(lateral, key=abs))
     return out
 
 
-def lateral_table() -> None:
+LATERAL_CUTOFFS_HZ = (20000.0, 8000.0, 5000.0, 4000.0, 3000.0, 2000.0)
+
+
+def lateral_table() -> dict:
     """The lateral cut-off (vertical and torsion at 20 kHz): the static errors, and the two-rail
     hanging-sleeper impact at a 2 mrad angle of attack (a lateral creep force of a fifth of the
-    load; straight, the lateral modes leave the impact unchanged to 1e-5)."""
-    cutoffs = (20000.0, 8000.0, 5000.0, 4000.0, 3000.0, 2000.0)
-    base = {"track": {"bays": 20}, "run": {"gravity_m_per_s2": 0.0}}
-    cases = {c: resolve_case({**base, "rail": {"max_frequency_lateral_hz": c}}) for c in cutoffs}
+    load), and straight."""
+    cases = {
+        c: resolve_case({**STATIC_BASE, "rail": {"max_frequency_lateral_hz": c}})
+        for c in LATERAL_CUTOFFS_HZ
+    }
     static = _worst_static_errors(cases)
-    print(
-        "| lateral cut-off [kHz] | lateral modes per rail (60 bays) | largest static error "
-        "| largest error of the lateral displacement | 2 mrad: max / static | min / static "
-        "| lateral force / static: max, min |"
-    )
-    print("|---|---|---|---|---|---|---|")
-    for c in cutoffs:
+    rows = []
+    for c in LATERAL_CUTOFFS_HZ:
         rail = {"max_frequency_lateral_hz": c}
         basis = build_model(resolve_case({"rail": rail})).basis
-        user = {"track": {"rails": 2, "bays": 20}, "vehicle": {"yaw_angle_rad": 2e-3}, "rail": rail}
-        extremes, _ = hanging_sleeper_window(user)
-        (mx, mn), (lmx, lmn) = extremes["normal_force_n"], extremes["lateral_force_n"]
+        two = {"track": {"rails": 2, "bays": 20}, "rail": rail}
+        yawed, _ = hanging_sleeper_window({**two, "vehicle": {"yaw_angle_rad": 2e-3}})
+        straight = hanging_sleeper_extremes(two)
         worst, lateral = static[c]
-        print(
-            f"| {c / 1e3:g} | {int(np.sum(basis.direction == 'lateral'))} | {worst:+.2f} % "
-            f"| {lateral:+.2f} % | {mx:.5f} | {mn:.5f} | {lmx:.4f}, {lmn:.4f} |",
-            flush=True,
+        rows.append(
+            {
+                "cutoff_hz": c,
+                "lateral_modes": int(np.sum(basis.direction == "lateral")),
+                "worst_pct": worst,
+                "lateral_pct": lateral,
+                "yawed_normal": list(yawed["normal_force_n"]),
+                "yawed_lateral": list(yawed["lateral_force_n"]),
+                "straight_normal": list(straight),
+            }
         )
+        print(rows[-1], flush=True)
+    return {"rows": rows}
 
 
-def creep_band_table() -> None:
+def creep_band_table() -> dict:
     """The creep forces on the modes up to 2.5 kHz (the default) against every mode: the
     two-rail impact of ``impact_table``, straight and at a 2 mrad angle of attack."""
-    print(
-        "| angle of attack | creep forces on | step [s] | max / static | min / static "
-        "| lateral force / static: max, min | wall s (busy machine) |"
-    )
-    print("|---|---|---|---|---|---|---|")
+    rows = []
     for yaw in (0.0, 2e-3):
         for band in (None, 1.0e6):  # 1 MHz: above every mode
             user = {"track": {"rails": 2, "bays": 20}, "vehicle": {"yaw_angle_rad": yaw}}
             if band is not None:
                 user["contact"] = {"creep_max_frequency_hz": band}
-            t0 = time.perf_counter()
             extremes, step = hanging_sleeper_window(user)
-            (mx, mn), (lmx, lmn) = extremes["normal_force_n"], extremes["lateral_force_n"]
-            label = "modes up to 2.5 kHz (default)" if band is None else "every mode"
-            print(
-                f"| {1e3 * yaw:g} mrad | {label} | {step:.2g} | {mx:.5f} | {mn:.5f} | "
-                f"{lmx:.4f}, {lmn:.4f} | {time.perf_counter() - t0:.0f} |",
-                flush=True,
+            rows.append(
+                {
+                    "yaw_rad": yaw,
+                    "every_mode": band is not None,
+                    "time_step_s": step,
+                    "normal": list(extremes["normal_force_n"]),
+                    "lateral": list(extremes["lateral_force_n"]),
+                }
             )
+            print(rows[-1], flush=True)
+    return {"rows": rows}
 
 
-def creep_eigenvector() -> None:
+def creep_eigenvector() -> dict:
     """The fastest real eigenvalue of the two-rail track (20 bays) linearised at its static start,
-    with the creep forces on every mode and on the modes up to 2.5 kHz, and the share of its
+    with the creep forces on every mode (with the default's lateral modes, and with every
+    lateral mode below 20 kHz) and on the modes up to 2.5 kHz, and the share of its
     eigenvector's rail velocities in the span of the head's tangential shapes at the contact."""
     import scipy.sparse.linalg as sla
 
     from railcyc.run.simulate import Simulation
 
-    for band in (1.0e6, None):
-        user = {"track": {"rails": 2, "bays": 20}}
-        if band is not None:
-            user["contact"] = {"creep_max_frequency_hz": band}
+    cases = {
+        "every_mode": {"contact": {"creep_max_frequency_hz": 1.0e6}},
+        "every_mode_lateral_20khz": {
+            "contact": {"creep_max_frequency_hz": 1.0e6},
+            "rail": {"max_frequency_lateral_hz": 20000.0},
+        },
+        "default": {},
+    }
+    out = {}
+    for name, extra in cases.items():
+        user = {"track": {"rails": 2, "bays": 20}, **extra}
         sim = Simulation(resolve_case(user), check_stability=False)
         core, model = sim.core, sim.model
         y = core.state.copy()
@@ -200,11 +272,10 @@ def creep_eigenvector() -> None:
 
         op = sla.LinearOperator((n, n), matvec=matvec, dtype=float)
         values, vectors = sla.eigs(op, k=6, which="LM", tol=1e-6, maxiter=20 * n)
-        label = "every mode" if band else "modes up to 2.5 kHz"
         real = [i for i in range(values.size) if abs(values[i].imag) < 0.1 * abs(values[i].real)]
         if not real:
             top = values[np.argmax(np.abs(values))]
-            print(f"{label}: no fast real eigenvalue; the largest is {top:.4g} (a rail mode)")
+            out[name] = {"real": False, "largest_abs": float(abs(top))}
             continue
         i = max(real, key=lambda i: abs(values[i]))
         v, n_m = np.real(vectors[:, i]), model.n_rail_modes
@@ -216,22 +287,9 @@ def creep_eigenvector() -> None:
             / np.linalg.norm(v[n // 2 + r * n_m : n // 2 + (r + 1) * n_m])
             for r in range(model.rails)
         ]
-        print(f"{label}: lambda = {values[i].real:.4g} 1/s, tangential share {min(share):.4f}")
-
-
-def cutoff_table() -> None:
-    """The half-track's impact extremes against the cut-off (every mode below it)."""
-    cutoffs = (3000.0, 6000.0, 10000.0, 12000.0, 16000.0, 20000.0, 24000.0, 32000.0)
-    print("| cut-off [kHz] | " + " | ".join(f"{c / 1e3:g}" for c in cutoffs) + " |")
-    print("|---|" + "---|" * len(cutoffs))
-    rows = [
-        hanging_sleeper_extremes(
-            {"track": {"rails": 1, "bays": 60}, "rail": {"max_frequency_hz": c}}
-        )
-        for c in cutoffs
-    ]
-    print("| max / static | " + " | ".join(f"{r[0]:.4f}" for r in rows) + " |")
-    print("| min / static | " + " | ".join(f"{r[1]:.4f}" for r in rows) + " |", flush=True)
+        out[name] = {"real": True, "lambda_per_s": float(values[i].real), "share": min(share)}
+        print(name, out[name], flush=True)
+    return out
 
 
 def residual_head_flexibility(case: dict, x_m: float, force: str, up_to_hz: float) -> float:
@@ -254,65 +312,306 @@ def residual_head_flexibility(case: dict, x_m: float, force: str, up_to_hz: floa
     return head[sel], phi[0][sel, 2], w[sel]
 
 
-def static_table() -> None:
-    base = {"track": {"bays": 20}, "run": {"gravity_m_per_s2": 0.0}}
-    where = {"over a sleeper": 10.5 * BAY_M, "mid-span": 10.0 * BAY_M}
-    loads = [(w, f) for w in where for f in ("lateral", "vertical")]
-    paper = resolve_case({"preset": "paper", **base})
+def static_table() -> dict:
+    paper = resolve_case({"preset": "paper", **STATIC_BASE})
     paper["rail"].update(modes_vertical=34, modes_lateral=34, modes_torsion=34)
-    standard = resolve_case(base)
-    cases = {"paper's content (35 modes)": paper, "standard (default)": standard}
-    results = {
-        name: modal_head_responses(c, [(where[w], f) for w, f in loads])
-        for name, c in cases.items()
-    }
-    fe = [fe_head_response(standard, where[w], f) for w, f in loads]
+    standard = resolve_case(STATIC_BASE)
+    fe = _fe(standard)
+    modal_paper = _modal(paper)
     # the paper's modes plus the static correction at the load point
     corrected = []
-    for (w, f), m in zip(loads, results["paper's content (35 modes)"]):
-        head, roll, omega = residual_head_flexibility(paper, where[w], f, 200000.0)
+    for (w, f), m in zip(LOADS, modal_paper):
+        head, roll, omega = residual_head_flexibility(paper, WHERE[w], f, 200000.0)
         value = 1.0e4 if f == "lateral" else -1.0e5
         m = dict(m)
         disp = "lateral_m" if f == "lateral" else "vertical_m"
         m[disp] += np.sum(head * head / omega**2) * value
         m["roll_rad"] += np.sum(roll * head / omega**2) * value
         corrected.append(m)
-    results["paper + residual flexibility at the load"] = corrected
-    print("| position, force | quantity | FE [mm or mrad] | " + " | ".join(results) + " |")
-    print("|---|---|---|" + "---|" * len(results))
-    for i, (w, f) in enumerate(loads):
-        for q in ("lateral_m", "roll_rad") if f == "lateral" else ("vertical_m", "roll_rad"):
-            cells = [f"{100 * (results[name][i][q] / fe[i][q] - 1):+.2f} %" for name in results]
-            print(f"| {w}, {f} | {q} | {1e3 * fe[i][q]:.4f} | " + " | ".join(cells) + " |")
+    return {
+        "fe": [{q: e[q] for q in _quantities(f)} for e, (_, f) in zip(fe, LOADS)],
+        "errors_pct": {
+            "paper": _errors_pct(modal_paper, fe),
+            "default": _errors_pct(_modal(standard), fe),
+            "paper_load_point_r": _errors_pct(corrected, fe),
+        },
+    }
 
 
-if __name__ == "__main__":
-    if sys.argv[1:] == ["directions"]:
-        direction_table()
-        raise SystemExit
-    if sys.argv[1:] == ["lateral"]:
-        lateral_table()
-        raise SystemExit
-    if sys.argv[1:] == ["static"]:
-        static_table()
-        raise SystemExit
-    if sys.argv[1:] == ["creep"]:  # the two-rail rows of table 1, and table 3
-        impact_table(tracks=((2, 20),))
-        print()
-        creep_band_table()
-        print()
-        creep_eigenvector()
-        raise SystemExit
-    cutoff_table()
-    print()
-    static_table()
-    print()
-    direction_table()
-    print()
-    lateral_table()
-    print()
-    impact_table()
-    print()
-    creep_band_table()
-    print()
-    creep_eigenvector()
+PARTS = {
+    "content": content,
+    "cutoff": cutoff_table,
+    "static": static_table,
+    "directions": direction_table,
+    "lateral": lateral_table,
+    "impact": impact_table,
+    "creep": creep_band_table,
+    "eigen": creep_eigenvector,
+}
+
+
+def measure(parts=None) -> dict:
+    out = {}
+    for name in parts or PARTS:
+        out[name] = PARTS[name]()
+        print(f"{name}: done", file=sys.stderr, flush=True)
+    return out
+
+
+def _pct(x: float, digits: int = 2) -> str:
+    return f"{x:+.{digits}f} %"
+
+
+def _sci(x: float, digits: int = 2) -> str:
+    """``x`` to ``digits`` significant digits; below 1e-3 or from 1e4 on with an exponent, written
+    as 5.05e5 or 8e-6."""
+    if x == 0 or 1e-3 <= abs(x) < 1e4:
+        return f"{x:.{digits}g}"
+    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
+    if "." in mantissa:
+        mantissa = mantissa.rstrip("0").rstrip(".")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def _khz(hz: float) -> str:
+    return f"{hz / 1e3:.1f} kHz"
+
+
+def render_blocks(output: dict) -> dict:
+    """The blocks of docs/validation.md, "Convergence of the standard preset"."""
+    blocks = {}
+    c = output["content"]
+    total = {k: sum(v.values()) for k, v in c.items()}
+    d = c["default"]
+    blocks["content"] = (
+        f"On the 60 bays that content is {d['vertical']} vertical, {d['lateral']} lateral and "
+        f"{d['torsion']} torsional modes per rail ({total['default']}, against the paper's "
+        f"{total['paper']}; every direction to 20 kHz would be {total['every_direction_20khz']})."
+    )
+
+    cut = output["cutoff"]
+    blocks["cutoff"] = "\n".join(
+        [
+            "| cut-off [kHz] | " + " | ".join(f"{k:g}" for k in cut["cutoff_khz"]) + " |",
+            "|---|" + "---|" * len(cut["cutoff_khz"]),
+            "| max / static | " + " | ".join(f"{v:.4f}" for v in cut["max"]) + " |",
+            "| min / static | " + " | ".join(f"{v:.4f}" for v in cut["min"]) + " |",
+        ]
+    )
+
+    rows = output["impact"]["rows"]
+    table = ["| track | modes per rail | max / static | min / static |", "|---|---|---|---|"]
+    moved, base = {}, {}
+    for r in rows:
+        key = (r["preset"], r["rails"], r["bays"])
+        if r["factor"] == 1:
+            base[key] = r
+        b = base[key]
+        moved.setdefault(key, []).append(
+            (100 * abs(r["max"] - b["max"]), 100 * abs(r["min"] - b["min"]))
+        )
+        if r["preset"] != "standard":
+            continue
+        label = "default" if r["factor"] == 1 else f"{r['factor']}x harmonics"
+        rails = "1 rail" if r["rails"] == 1 else f"{r['rails']} rails"
+        table.append(
+            f"| {rails}, {r['bays']} bays, {label} | {r['modes']} | {r['max']:.5f} | "
+            f"{r['min']:.5f} |"
+        )
+    blocks["impact"] = "\n".join(table)
+    half, two = ("standard", 1, 60), ("standard", 2, 20)
+    paper = [r for r in rows if r["preset"] == "paper"]
+    lateral_4x = 4 * base[two]["harmonics"]["lateral"]
+    below = output["directions"]["harmonics_20khz"]["lateral"]
+    blocks["impact_findings"] = (
+        "Against twice and four times the modes the extremes change by at most "
+        f"{max(max(m) for m in moved[half]):.2f} % (half-track) and "
+        f"{max(max(m) for m in moved[two]):.2f} % (two rails) of the static load (bar: 0.3 %); "
+        f"four times the default's lateral harmonics ({lateral_4x} on 20 bays) are about those "
+        f"below 20 kHz ({below}). The two-rail runs keep the default's creep band (the creep "
+        "forces on the modes up to 2.5 kHz) as the modes grow. The paper's "
+        f"{paper[0]['modes']} modes move the half-track's minimum by "
+        f"{100 * abs(paper[1]['min'] - paper[0]['min']):.2f} % at twice and "
+        f"{100 * abs(paper[2]['min'] - paper[0]['min']):.2f} % at four times the modes."
+    )
+
+    s = output["static"]
+    names = {
+        "paper": "paper's content (35 modes)",
+        "default": "standard (default)",
+        "paper_load_point_r": "paper + residual flexibility at the load",
+    }
+    table = [
+        "| position, force | quantity | FE [mm or mrad] | " + " | ".join(names.values()) + " |",
+        "|---|---|---|" + "---|" * len(names),
+    ]
+    for i, (w, f) in enumerate(LOADS):
+        for q in _quantities(f):
+            cells = [_pct(s["errors_pct"][n][i][q]) for n in names]
+            table.append(
+                f"| {w}, {f} | {q} | {1e3 * s['fe'][i][q]:.4f} | " + " | ".join(cells) + " |"
+            )
+    blocks["static"] = "\n".join(table)
+    worst = max(
+        (
+            (abs(v), w, q)
+            for (w, _), e in zip(LOADS, s["errors_pct"]["default"])
+            for q, v in e.items()
+        ),
+    )
+    what = {"roll_rad": "roll", "lateral_m": "lateral displacement", "vertical_m": "deflection"}
+    blocks["static_findings"] = (
+        f"The default is within {worst[0]:.2f} % everywhere (bar: 0.5 %); the {what[worst[2]]} "
+        f"{'at mid-span' if worst[1] == 'mid-span' else 'over a sleeper'} converges slowest."
+    )
+
+    dirs = output["directions"]
+    n = dirs["harmonics_20khz"]
+    table = ["| harmonics (vertical, lateral, torsion) | largest static error |", "|---|---|"]
+    for k, r in enumerate(dirs["rows"]):
+        h = r["harmonics"]
+        if k == 0:
+            note = "every direction to 20 kHz"
+        else:
+            d = next(d for d in DIRECTIONS if h[d] != n[d])
+            note = f"{d} to {_khz(r['highest_hz'][d])}"
+        table.append(
+            f"| {h['vertical']}, {h['lateral']}, {h['torsion']} ({note}) | {_pct(r['worst_pct'])} |"
+        )
+    blocks["directions"] = (
+        f"On 20 bays the harmonics below 20 kHz are {n['vertical']} vertical, {n['lateral']} "
+        f"lateral and {n['torsion']} torsional (`python docs/standard_convergence.py "
+        "directions` prints the numbers):\n\n" + "\n".join(table)
+    )
+
+    lat = output["lateral"]["rows"]
+    table = [
+        "| lateral cut-off [kHz] | lateral modes per rail (60 bays) | largest static error "
+        "| largest error of the lateral displacement | 2 mrad: max / static | min / static "
+        "| lateral force / static: max, min |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in lat:
+        (mx, mn), (lmx, lmn) = r["yawed_normal"], r["yawed_lateral"]
+        table.append(
+            f"| {r['cutoff_hz'] / 1e3:g} | {r['lateral_modes']} | {_pct(r['worst_pct'])} "
+            f"| {_pct(r['lateral_pct'])} | {mx:.5f} | {mn:.5f} | {lmx:.4f}, {lmn:.4f} |"
+        )
+    blocks["lateral"] = "\n".join(table)
+    top = lat[0]
+    straight = max(
+        abs(a - b)
+        for r in lat
+        if r["cutoff_hz"] >= 3000.0
+        for a, b in zip(r["straight_normal"], top["straight_normal"])
+    )
+    yawed_above_3 = max(
+        abs(a - b)
+        for r in lat
+        if r["cutoff_hz"] >= 3000.0
+        for a, b in zip(
+            r["yawed_normal"] + r["yawed_lateral"], top["yawed_normal"] + top["yawed_lateral"]
+        )
+    )
+    at4 = next(r for r in lat if r["cutoff_hz"] == 4000.0)
+    at2 = next(r for r in lat if r["cutoff_hz"] == 2000.0)
+    every = c["every_direction_20khz"]
+    blocks["lateral_findings"] = (
+        "Running straight, the lateral modes move the impact's extremes by at most "
+        f"{_sci(straight)} of the load down to 3 kHz. The head's lateral displacement is what "
+        "the lateral modes carry: its error grows from "
+        f"{_pct(top['lateral_pct'])} to {_pct(at4['lateral_pct'])} at 4 kHz and is "
+        f"{_pct(at2['lateral_pct'])} at 2 kHz (bar: 0.5 %), while the largest error at 4 kHz "
+        f"and above, {_pct(at4['worst_pct'])} at 4 kHz, is the torsional modes' roll. Down to "
+        f"3 kHz the 2 mrad impact's forces move by at most {_sci(yawed_above_3)} of the load. "
+        f"The default takes 4 kHz and keeps {at4['lateral_modes']} instead of "
+        f"{top['lateral_modes']} lateral modes per rail: {total['default']} instead of "
+        f"{sum(every.values())}, and the cost per step falls with them (docs/performance.md)."
+    )
+
+    creep = output["creep"]["rows"]
+    table = [
+        "| angle of attack | creep forces on | step [s] | max / static | min / static "
+        "| lateral force / static: max, min |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in creep:
+        label = "every mode" if r["every_mode"] else "modes up to 2.5 kHz (default)"
+        (mx, mn), (lmx, lmn) = r["normal"], r["lateral"]
+        table.append(
+            f"| {1e3 * r['yaw_rad']:g} mrad | {label} | {_sci(r['time_step_s'])} | {mx:.5f} | "
+            f"{mn:.5f} | {lmx:.4f}, {lmn:.4f} |"
+        )
+    blocks["creep"] = "\n".join(table)
+    pairs = [(creep[i], creep[i + 1]) for i in range(0, len(creep), 2)]
+    normal = max(abs(a - b) for p, q in pairs for a, b in zip(p["normal"], q["normal"]))
+    lateral = max(abs(a - b) for p, q in pairs for a, b in zip(p["lateral"], q["lateral"]))
+    ratios = [p["time_step_s"] / q["time_step_s"] for p, q in pairs]
+    blocks["creep_findings"] = (
+        f"The normal force's extremes move by at most {_sci(normal)} of the static load, "
+        f"{normal / 3e-3:.2f} of the convergence bar (0.3 %), and the lateral creep force's by "
+        f"{100 * lateral:.1f} % of the load; the step grows {min(ratios):.1f} to "
+        f"{max(ratios):.1f} times."
+    )
+
+    e = output["eigen"]
+    every, wide, default = e["every_mode"], e["every_mode_lateral_20khz"], e["default"]
+    if every["real"] and wide["real"]:
+        eigen = (
+            "With the creep forces on every mode, the fastest eigenvalue of the two-rail track "
+            "linearised at its start (20 bays, on the quasi-static trajectory, where the "
+            "creepages of a straight run are zero and the creep law at its steepest) is "
+            f"real, {_sci(every['lambda_per_s'], 3)} 1/s ({_sci(wide['lambda_per_s'], 3)} with the "
+            "lateral modes to 20 kHz too; the head's mobility sums over the modes below the "
+            "cut-offs, whatever the ring's length, as their number grows with the ring and their "
+            "shapes' squares fall), and its eigenvector's rail velocities lie to "
+            f"{every['share']:.4f} in the span of the head's tangential shapes (`u_x`, `u_y`, "
+            "`theta_z`) at the contact: the creep damper on the head's tangential velocity, "
+            "docs/model.md section 7. It bounds RK4 at "
+            f"{_sci(2.785 / abs(every['lambda_per_s']))} s (2.785 over the rate)."
+        )
+    else:
+        eigen = (
+            "With the creep forces on every mode, the fastest eigenvalue of the two-rail track "
+            "linearised at its start (20 bays) is not real: the creep damper does not set the "
+            "step here."
+        )
+    if default["real"]:
+        eigen += (
+            " With the creep forces on the modes up to 2.5 kHz (the default) the fastest real "
+            f"eigenvalue is {_sci(default['lambda_per_s'], 3)} 1/s."
+        )
+    else:
+        eigen += (
+            " With the creep forces on the modes up to 2.5 kHz (the default) no fast real "
+            f"eigenvalue is left; the largest, {_sci(default['largest_abs'], 3)} 1/s in magnitude, "
+            "are the 20 kHz rail modes', and the step is theirs."
+        )
+    blocks["eigen"] = eigen
+
+    run = output.get("provenance")
+    blocks["provenance"] = (
+        f"Made on {run['date']} ({run['machine']}, load average {run['load_average']:g} from "
+        f"other work): `{run['command']}` took {run['wall_time_s'] / 60:.0f} min wall."
+        if run
+        else "Not yet made by `python docs/page_numbers.py regenerate standard_convergence`."
+    )
+    return blocks
+
+
+if __name__ == "__main__" and "--json" in sys.argv:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from page_numbers import script_main  # docs/, this script's folder
+
+    script_main(__doc__, measure, render_blocks)
+elif __name__ == "__main__":
+    unknown = set(sys.argv[1:]) - set(PARTS)
+    if unknown:
+        raise SystemExit(f"unknown part {sorted(unknown)}: expected some of {', '.join(PARTS)}")
+    parts = sys.argv[1:] or list(PARTS)
+    output = measure(parts)
+    if set(parts) == set(PARTS):
+        for name, text in render_blocks(output).items():
+            print(f"--- {name}\n{text}\n")
+    else:  # the blocks need every part: the numbers of these
+        print(json.dumps(output, indent=1))
