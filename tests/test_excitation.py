@@ -235,8 +235,8 @@ def test_paper_appendix_a_corrugation():
     assert wheel.samples_m.tolist() == [0.0]  # no wheel entries
 
 
-def test_the_default_entry_is_the_paper_corrugation():
-    profile = quiet(rail_profile, [{}], RING_M)
+def test_the_default_harmonic_is_the_paper_corrugation():
+    profile = quiet(rail_profile, [{"kind": "harmonic"}], RING_M)
     (c,) = profile.components
     assert (c.amplitude_m, round(RING_M / c.wavelength_m)) == (1.66e-6, 963)
 
@@ -537,3 +537,51 @@ def test_keys_are_checked_and_named():
     rail, wheel = profiles_from_case(case)
     assert len(rail.components) == 2 * 11  # 100 ... 10 mm
     assert np.argmin(wheel.samples_m) * wheel.spacing_m == pytest.approx(0.5, abs=wheel.spacing_m)
+
+
+@pytest.mark.parametrize(
+    "entry",
+    [
+        {"wavelength_m": 0.05, "amplitude_m": 1e-6},  # a harmonic's keys
+        {"path": "rough.csv"},  # a file's: without its kind it would be read as nothing
+        {},
+    ],
+)
+def test_a_rail_entry_without_its_kind_is_refused_when_the_case_is_read(entry):
+    # a profile's keys mean nothing without its kind: the case check names the key and the
+    # kinds, before any model is built (and rail_profile, called directly, says the same)
+    message = (
+        r"^excitation\.rail\[0\]\.kind is missing: give kind = one of "
+        r"'harmonic', 'iso3095', 'file'$"
+    )
+    with pytest.raises(CaseError, match=message):
+        resolve_case({"excitation": {"rail": [entry]}})
+    with pytest.raises(CaseError, match=message):
+        rail_profile([entry], RING_M)
+
+
+def test_an_entry_s_kind_is_checked_when_the_case_is_read():
+    with pytest.raises(
+        CaseError,
+        match=r"^excitation\.rail\[1\]\.kind = 'sine': expected one of "
+        r"'harmonic', 'iso3095', 'file'$",
+    ):
+        resolve_case({"excitation": {"rail": [{"kind": "iso3095"}, {"kind": "sine"}]}})
+    with pytest.raises(
+        CaseError,
+        match=r"^excitation\.wheel\[0\]\.kind = 'dent': expected one of "
+        r"'flat', 'harmonic', 'file'$",
+    ):
+        resolve_case({"excitation": {"wheel": [{"kind": "dent"}]}})
+    # a wheel entry keeps its documented default: without a kind it is a flat
+    case = resolve_case({"excitation": {"wheel": [{"depth_m": 1e-4}]}})
+    _, wheel = profiles_from_case(case)
+    assert wheel.samples_m.min() < 0.0
+
+
+def test_the_case_check_and_the_profiles_know_the_same_kinds():
+    from railcyc.case.schema import ENTRY_KINDS
+    from railcyc.model.excitation import rail, wheel
+
+    assert ENTRY_KINDS[("excitation", "rail")][0] == tuple(rail._RAIL_KEYS)
+    assert ENTRY_KINDS[("excitation", "wheel")][0] == tuple(wheel._WHEEL_KEYS)

@@ -139,3 +139,15 @@ def check_choice(name: str, value, allowed) -> str:
         listed = ", ".join(repr(a) for a in allowed)
         raise CaseError(f"{name} = {value!r}: expected one of {listed}")
     return value
+
+
+def check_entry_kind(name: str, entry: dict, allowed, default=None) -> str:
+    """The ``kind`` of the entry ``name`` of an array of tables (``excitation.rail[0]``): one of
+    ``allowed``, or ``default`` where the entry gives none; with ``default`` None an entry
+    must give it."""
+    if "kind" not in entry:
+        if default is None:
+            listed = ", ".join(repr(a) for a in allowed)
+            raise CaseError(f"{name}.kind is missing: give kind = one of {listed}")
+        return default
+    return check_choice(f"{name}.kind", entry["kind"], allowed)

@@ -22,7 +22,7 @@ else:  # pragma: no cover
 
 from pydantic import ValidationError
 
-from ..errors import CaseError
+from ..errors import CaseError, check_entry_kind
 from .checks import (
     BUILT_IN_PROFILE_NAMES,
     CORRUGATION_SCHEMES,
@@ -51,6 +51,7 @@ from .presets import (
 )
 from .schema import (
     ARRAY_TABLES,
+    ENTRY_KINDS,
     SCHEMA_FILE,
     TABLES,
     array_tables_markdown,
@@ -170,7 +171,9 @@ def resolve_case(user: dict) -> dict:
             raise CaseError(_unknown_key_message(table)(next(iter(keys))))
         case[table].update(keys)
         for key, value in arrays.items():
-            case[table][key] = _entries(f"{table}.{key}", value, ARRAY_TABLES[(table, key)])
+            case[table][key] = _entries(
+                f"{table}.{key}", value, ARRAY_TABLES[(table, key)], ENTRY_KINDS.get((table, key))
+            )
     if "time_step_s" in user.get("run", {}) and "time_step_auto" not in user.get("run", {}):
         case["run"]["time_step_auto"] = False  # a step the user chose is kept, or refused
     check_corrugation_table(case["corrugation"])
@@ -245,7 +248,9 @@ def _profile_paths(value: Any, folder: Path) -> Any:
     return value if Path(value).is_absolute() else str((folder / value).resolve())
 
 
-def _entries(name: str, value: Any, model) -> list[dict]:
+def _entries(name: str, value: Any, model, kinds=None) -> list[dict]:
+    """The entries of the array of tables ``name``, each checked against ``model``, and with
+    ``kinds`` (the kinds allowed, and the default kind or None) its ``kind`` too."""
     if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
         raise CaseError(f"{name} = {value!r}: expected an array of tables [[{name}]]")
     keys = tuple(model.model_fields)
@@ -255,4 +260,6 @@ def _entries(name: str, value: Any, model) -> list[dict]:
             return f"unknown key {name}[{i}].{key}: [[{name}]] takes {', '.join(keys)}"
 
         _validate(model, f"{name}[{i}]", entry, unknown)
+        if kinds is not None:
+            check_entry_kind(f"{name}[{i}]", entry, *kinds)
     return [dict(v) for v in value]

@@ -27,6 +27,9 @@ __all__ = [
     "CaseModel",
     "TABLES",
     "ARRAY_TABLES",
+    "ENTRY_KINDS",
+    "RAIL_KINDS",
+    "WHEEL_KINDS",
     "check_key",
     "field_info",
     "json_schema",
@@ -1204,14 +1207,28 @@ class SupportFactorEntry(_Table):
 _PATH = "a path, relative to the case file"
 
 
+#: The kinds of entry of [[excitation.rail]] and [[excitation.wheel]], and the kind an entry
+#: without one takes (None: an entry must say which it is).
+RAIL_KINDS = ("harmonic", "iso3095", "file")
+WHEEL_KINDS = ("flat", "harmonic", "file")
+ENTRY_KINDS: dict[tuple[str, str], tuple[tuple[str, ...], Optional[str]]] = {
+    ("excitation", "rail"): (RAIL_KINDS, None),
+    ("excitation", "wheel"): (WHEEL_KINDS, "flat"),
+}
+
+
+def _kinds_text(kinds: tuple) -> str:
+    return ", ".join(f'`"{k}"`' for k in kinds)
+
+
 class RailExcitationEntry(_Table):
     """[[excitation.rail]]: one rail irregularity."""
 
     kind: Any = entry_key(
         "string",
-        "which profile",
-        allowed='`"harmonic"`, `"iso3095"`, `"file"`',
-        default='`"harmonic"`',
+        "which profile (no default: a profile's keys mean nothing without its kind)",
+        allowed=_kinds_text(RAIL_KINDS),
+        default="required",
     )
     rail: Any = entry_key(
         ["integer", "string"],
@@ -1274,7 +1291,10 @@ class WheelExcitationEntry(_Table):
     """[[excitation.wheel]]: one wheel defect."""
 
     kind: Any = entry_key(
-        "string", "which defect", allowed='`"flat"`, `"harmonic"`, `"file"`', default='`"flat"`'
+        "string",
+        "which defect",
+        allowed=_kinds_text(WHEEL_KINDS),
+        default=f'`"{ENTRY_KINDS[("excitation", "wheel")][1]}"`',
     )
     wheel: Any = entry_key(
         ["integer", "string"],

@@ -15,7 +15,7 @@ import numpy as np
 from ..case.checks import refuse_profile_keys
 from ..case.schema import check_key
 from ..errors import CaseError, check_count, check_finite_number
-from .excitation import profiles_for_vehicle
+from .excitation import WHEEL_DEFAULTS, profiles_for_vehicle
 from .modal import W_Z, ModalBasis, rail_directions, rail_modal_basis, vertical_moment_shapes
 from .rail import RailSection
 from .residual import (
@@ -680,7 +680,7 @@ def check_modal_resolution(case, basis, speed_m_per_s, rail_profiles, wheel_prof
             (f"the wheel's shortest wavelength {min(wheel_waves) * 1e3:.4g} mm", min(wheel_waves))
         )
     for i, entry in enumerate(case["excitation"]["wheel"]):
-        if entry.get("kind", "flat") == "flat":
+        if entry.get("kind", WHEEL_DEFAULTS["kind"]) == "flat":
             length = float(entry.get("length_m", 0.05))
             need.append((f"excitation.wheel[{i}]: the flat of {length * 1e3:.4g} mm", length))
     messages = []

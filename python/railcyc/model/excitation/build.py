@@ -8,6 +8,7 @@ from typing import Callable, Optional, Sequence, Union
 
 import numpy as np
 
+from ...case.schema import ENTRY_KINDS
 from ...errors import CaseError, check_count, check_finite_number
 from .files import _file_part
 from .profile import (
@@ -18,8 +19,8 @@ from .profile import (
     _entry_list,
     _kind,
 )
-from .rail import _RAIL_KEYS, RAIL_DEFAULTS, _rail_harmonic, _rail_iso3095
-from .wheel import _WHEEL_KEYS, WHEEL_DEFAULTS, _wheel_flat, _wheel_harmonic
+from .rail import _RAIL_KEYS, _rail_harmonic, _rail_iso3095
+from .wheel import _WHEEL_KEYS, _wheel_flat, _wheel_harmonic
 
 
 def rail_profile(
@@ -50,7 +51,7 @@ def rail_profile(
     parts = []
     for i, entry in enumerate(_entry_list("excitation.rail", entries)):
         name = f"excitation.rail[{i}]"
-        kind = _kind(name, entry, _RAIL_KEYS, RAIL_DEFAULTS["kind"])
+        kind = _kind(name, entry, _RAIL_KEYS, ENTRY_KINDS[("excitation", "rail")][1])
         if kind == "harmonic":
             parts.append(_rail_harmonic(name, entry, length, speed))
         elif kind == "iso3095":
@@ -83,7 +84,7 @@ def wheel_profile(
     parts = []
     for i, entry in enumerate(_entry_list("excitation.wheel", entries)):
         name = f"excitation.wheel[{i}]"
-        kind = _kind(name, entry, _WHEEL_KEYS, WHEEL_DEFAULTS["kind"])
+        kind = _kind(name, entry, _WHEEL_KEYS, ENTRY_KINDS[("excitation", "wheel")][1])
         if kind == "flat":
             parts.append(_wheel_flat(name, entry, radius))
         elif kind == "harmonic":

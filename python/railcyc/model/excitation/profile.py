@@ -11,7 +11,7 @@ from typing import Callable, NamedTuple, Optional
 
 import numpy as np
 
-from ...errors import CaseError, check_choice, check_finite_number
+from ...errors import CaseError, check_entry_kind, check_finite_number
 
 #: Samples on the shortest wavelength present: linear interpolation error <= 0.86 % of amplitude.
 SAMPLES_PER_WAVELENGTH = 24
@@ -142,9 +142,10 @@ def _entry_list(table: str, entries) -> list:
     return list(entries)
 
 
-def _kind(name: str, entry: dict, keys_by_kind: dict, default: object) -> str:
-    kind = entry.get("kind", default)
-    check_choice(f"{name}.kind", kind, tuple(keys_by_kind))
+def _kind(name: str, entry: dict, keys_by_kind: dict, default: Optional[str]) -> str:
+    """The entry's kind (``default`` where it gives none; None: it must give one), and a
+    warning for each key its kind does not read."""
+    kind = check_entry_kind(name, entry, tuple(keys_by_kind), default)
     # "rail" / "wheel" choose where the entry acts (profiles_for_vehicle), whatever the kind
     known = {k for keys in keys_by_kind.values() for k in keys} | {"kind"} | _SELECTORS
     for key in entry:

@@ -82,8 +82,8 @@ _RAIL_KEYS = {
 
 
 #: Defaults of the keys that have one (docs/case-format.md lists them).
+#: No kind: an entry must give its own (``railcyc.case.schema.ENTRY_KINDS``).
 RAIL_DEFAULTS = {
-    "kind": "harmonic",
     "wavelength_m": 0.0374,
     "amplitude_m": 1.66e-6,
     "phase_rad": 0.0,

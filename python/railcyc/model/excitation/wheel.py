@@ -7,6 +7,7 @@ import warnings
 
 import numpy as np
 
+from ...case.schema import ENTRY_KINDS
 from ...errors import CaseError, check_count, check_finite_number
 from .profile import (
     FLAT_SAMPLES,
@@ -27,7 +28,12 @@ _WHEEL_KEYS = {
 }
 
 
-WHEEL_DEFAULTS = {"kind": "flat", "length_m": 0.05, "depth_m": 0.0, "phase_rad": 0.0}
+WHEEL_DEFAULTS = {
+    "kind": ENTRY_KINDS[("excitation", "wheel")][1],
+    "length_m": 0.05,
+    "depth_m": 0.0,
+    "phase_rad": 0.0,
+}
 
 
 def _wheel_flat(name: str, entry: dict, radius: float) -> _Part:
