@@ -58,6 +58,10 @@ def test_xarray_finds_the_labels(flexible_run):
         assert ds["normal_force_n"].dims == ("time", "wheel")
         assert ds["wheel_displacement_m"].dims == ("time", "wheel")
         assert list(ds["wheel"].values) == [0, 1]
+        # a wheelset's wheel 0 is its left wheel, on rail 0 (docs/model.md section 6), and the
+        # label says so: not "0 leading", which holds for wheelsets, not for the wheels of one
+        wheel = ds["wheel"].attrs["long_name"]
+        assert "left wheel (rail 0) before the right" in wheel and "0 leading" not in wheel
         assert ds["ballast_force_n"].dims == ("time", "sleeper")
         assert ds["pad_force_n"].dims == ("time", "sleeper", "rail")
         assert list(ds["sleeper"].values) == [3, 4]

@@ -150,6 +150,45 @@ def test_nothing_speaks_of_how_the_project_was_developed():
     assert found == []
 
 
+def _user_pages() -> list:
+    """The README and the site's pages a user reads to run railcyc: every page of the nav but
+    those under "Model and validation" (the model and its checks, which quote measurements)."""
+    import yaml
+
+    def pages(entry) -> list:
+        if isinstance(entry, str):
+            return [entry]
+        if isinstance(entry, list):
+            return [p for e in entry for p in pages(e)]
+        return [p for k, v in entry.items() if k != "Model and validation" for p in pages(v)]
+
+    nav = yaml.safe_load((ROOT / "mkdocs.yml").read_text())["nav"]
+    return [ROOT / "README.md"] + [DOCS / page for page in pages(nav)]
+
+
+#: What belongs in the developers' measurement logs (benchmarks/), not in a user's page: a
+#: commit hash, the build's settings, the lint steps of the CI.
+DEVELOPER_TALK = re.compile(
+    r"\b(?=[0-9a-f]*[0-9])(?=[0-9a-f]*[a-f])[0-9a-f]{7,40}\b"
+    r"|\b(?:fat |thin )?LTO\b|codegen-units|target-cpu|\bclippy\b|\bruff\b|\bmypy\b"
+    r"|cargo fmt"
+)
+
+
+def test_user_pages_carry_no_development_log():
+    pages = _user_pages()
+    # the walk reads the pages it is meant to: the README, a tutorial, the costs of a run
+    assert {ROOT / "README.md", DOCS / "tutorials/sweep.md", DOCS / "performance.md"} <= set(pages)
+    assert DOCS / "validation.md" not in pages
+    found = []
+    for path in pages:
+        text = path.read_text(encoding="utf-8")
+        for match in DEVELOPER_TALK.finditer(text):
+            line = text.count("\n", 0, match.start()) + 1
+            found.append(f"{_relative(path)}:{line}: {match.group(0)}")
+    assert found == []
+
+
 # --------------------------------------------------------------------------------------------
 # Cited sections, items and headings exist
 

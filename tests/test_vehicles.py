@@ -74,3 +74,37 @@ def test_a_wheel_flat_strikes_once_per_revolution():
     assert len(groups) >= 2
     # one revolution apart: 2 pi R / V = 0.1445 s (within a few records)
     np.testing.assert_allclose(np.diff(groups), 2 * np.pi * radius / speed, atol=5e-3)
+
+
+def test_every_vehicle_names_its_coordinates_body_then_motion():
+    # one scheme for every model: <body>[_<k>]_<motion>, so that a wheelset's bounce is
+    # wheelset_bounce alone and wheelset_1_bounce in a bogie or a car (a channel name is the
+    # coordinate's name and its unit, docs/case-format.md)
+    import re
+    import warnings
+
+    from railcyc.case.schema import choices
+    from railcyc.model import build_model
+
+    scheme = re.compile(
+        r"^(?P<body>wheel|sprung|wheelset|bogie|car_body)(?:_(?P<k>\d+))?"
+        r"_(?P<motion>bounce|roll|lateral|yaw|pitch)$"
+    )
+    seen = {}
+    for model in choices("vehicle", "model"):
+        if model == "file":  # its names are the file's own
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # a car on the 36 m ring: the train note
+            names = build_model(resolve_case({"vehicle": {"model": model}})).vehicle.coordinates
+        matches = [scheme.match(n) for n in names]
+        assert all(matches), (model, names)
+        seen[model] = [m.group("body", "k", "motion") for m in matches]
+    wheelset = [("wheelset", None, m) for m in ("bounce", "roll", "lateral", "yaw")]
+    assert seen["wheelset"] == wheelset
+    for model, count in (("bogie", 2), ("car", 4)):
+        first = [c for c in seen[model] if c[0] == "wheelset" and c[1] == "1"]
+        assert [(b, None, m) for b, _, m in first] == wheelset, model
+        assert {c[1] for c in seen[model] if c[0] == "wheelset"} == {
+            str(k) for k in range(1, count + 1)
+        }
