@@ -7,7 +7,7 @@ with R are docs/residual_kernel.py's. A slow source of docs/page_numbers.py:
     python docs/page_numbers.py regenerate standard_convergence   # about 3 min on 2 cores
     python docs/standard_convergence.py [PART ...]   # these parts, their numbers (all: the blocks)
 
-PART is one of ``content cutoff impact static directions lateral creep eigen``:
+PART is one of ``content cutoff impact static directions lateral creep eigen receptance``:
 
 - content: the modes per rail of that content on the 60 bays, per direction.
 - cutoff: the half-track's hanging-sleeper impact against the cut-off frequency.
@@ -25,6 +25,7 @@ PART is one of ``content cutoff impact static directions lateral creep eigen``:
   attack against the lateral modes' cut-off, the other directions at 20 kHz.
 - creep: the creep forces on the modes up to 2.5 kHz against every mode, on the two-rail impact.
 - eigen: the fastest real eigenvalue of the two-rail track with the creep forces on every mode.
+- receptance: the half-track's receptance against Heckl's independent solution.
 """
 
 from __future__ import annotations
@@ -94,10 +95,23 @@ def content() -> dict:
         basis = build_model(resolve_case(user)).basis
         return {d: int(np.sum(basis.direction == d)) for d in DIRECTIONS}
 
+    now = _case.resolve_case({})  # the standard preset as it is, with R
+    basis = build_model(now).basis
     return {
         "default": counts({}),
         "every_direction_20khz": counts({"rail": {"max_frequency_lateral_hz": 20000.0}}),
         "paper": counts({"preset": "paper"}),
+        "standard_now": {
+            **{d: int(np.sum(basis.direction == d)) for d in DIRECTIONS},
+            "cutoffs_hz": {
+                "vertical": now["rail"]["max_frequency_hz"],
+                "lateral": now["rail"]["max_frequency_lateral_hz"],
+                "torsion": now["rail"]["max_frequency_torsion_hz"],
+            },
+            "residual_flexibility": bool(now["rail"]["residual_flexibility"]),
+            "time_step_s": now["run"]["time_step_s"],
+        },
+        "modes_only_time_step_s": resolve_case({})["run"]["time_step_s"],
     }
 
 
@@ -338,6 +352,70 @@ def static_table() -> dict:
     }
 
 
+#: the nominal centres of the one-third-octave bands of the receptance table (Hz)
+NOMINAL_CENTRES_HZ = (
+    50,
+    63,
+    80,
+    100,
+    125,
+    160,
+    200,
+    250,
+    315,
+    400,
+    500,
+    630,
+    800,
+    1000,
+    1250,
+    1600,
+)
+
+
+def receptance_table() -> dict:
+    """The half-track's point receptance over a sleeper and at mid-span against Heckl's
+    independent solution, with the modes-only content and with the paper's 101 modes: the
+    median over 50 Hz - 1.6 kHz and the worst one-third-octave band's mean, in decades of the
+    magnitude ratio (tests/test_receptance.py's measures)."""
+    from railcyc.studies.receptance import point_and_transfer_over_and_between_sleepers
+    from railcyc.studies.references import (
+        ALL_HZ,
+        BAND_HZ,
+        half_track_case,
+        heckl_receptance,
+        nominal_third_octave_bands,
+    )
+
+    h = heckl_receptance(ALL_HZ, [(0.3, 0.3), (0.0, 0.0)])
+    heckl = {"over_sleeper": h[:, 0], "mid_span": h[:, 1]}
+    median_hz = BAND_HZ[(BAND_HZ >= 50.0) & (BAND_HZ <= 1600.0)]
+    at = np.isin(ALL_HZ, median_hz)
+    out = {}
+    for name, case in (
+        ("default", resolve_case({"track": {"rails": 1}})),
+        ("paper", half_track_case()),
+    ):
+        modal = point_and_transfer_over_and_between_sleepers(case, ALL_HZ)
+        assert np.allclose(modal["frequency_hz"], ALL_HZ)
+        out[name] = {"modes": int(modal["n_rail_modes"])}
+        for key in heckl:
+            error = np.abs(np.log10(np.abs(modal[key] / heckl[key])))
+            bands = []
+            for lo, hi in nominal_third_octave_bands():
+                sel = (ALL_HZ >= lo) & (ALL_HZ < hi)
+                ratio = np.abs(modal[key][sel]).mean() / np.abs(heckl[key][sel]).mean()
+                centre = min(NOMINAL_CENTRES_HZ, key=lambda c: abs(np.log(c / np.sqrt(lo * hi))))
+                bands.append((abs(float(np.log10(ratio))), centre))
+            worst, centre = max(bands)
+            out[name][key] = {
+                "median": float(np.median(error[at])),
+                "worst_band": worst,
+                "worst_band_hz": centre,
+            }
+    return out
+
+
 PARTS = {
     "content": content,
     "cutoff": cutoff_table,
@@ -347,6 +425,7 @@ PARTS = {
     "impact": impact_table,
     "creep": creep_band_table,
     "eigen": creep_eigenvector,
+    "receptance": receptance_table,
 }
 
 
@@ -381,8 +460,33 @@ def render_blocks(output: dict) -> dict:
     """The blocks of docs/validation.md, "Convergence of the standard preset"."""
     blocks = {}
     c = output["content"]
-    total = {k: sum(v.values()) for k, v in c.items()}
+    total = {
+        k: sum(c[k][d] for d in DIRECTIONS) for k in ("default", "every_direction_20khz", "paper")
+    }
     d = c["default"]
+    now = c["standard_now"]
+    cut = now["cutoffs_hz"]
+
+    def hz(f: float) -> str:
+        return f"{f / 1e3:g} kHz" if f >= 1000 else f"{f:g} Hz"
+
+    blocks["preset"] = (
+        "The `standard` preset, the default (an empty case, and `railcyc run --out DIR` without "
+        "a case), is now the paper's track with a small modal content plus the residual "
+        "flexibility R of the modes it leaves out: every rail mode below "
+        f"{hz(cut['vertical'])} vertically, {hz(cut['lateral'])} laterally and "
+        f"{hz(cut['torsion'])} in torsion ({sum(now[d] for d in DIRECTIONS)} modes per rail on "
+        f"the 60 bays), {'with' if now['residual_flexibility'] else 'without'} R, at a step of "
+        f"{_sci(now['time_step_s'])} s. Its accuracy bars, against every mode below 40 kHz and "
+        "against four times its modes plus R (stored references), are in "
+        '[residual-flexibility.md](residual-flexibility.md), "The accuracy bars", and '
+        "`tests/test_standard_bars.py` holds them. What follows is the convergence of the modes "
+        "alone, the content the preset had before R, and the reason it was replaced: it is "
+        f"converged, but at {total['default'] / total['paper']:.0f} times the paper's modes and "
+        f"a step of {_sci(c['modes_only_time_step_s'])} s. In the rest of this section, and in "
+        '"A residual-flexibility correction instead of modes" below, "the default" and '
+        '"standard" mean that modes-only content.'
+    )
     blocks["content"] = (
         f"On the 60 bays that content is {d['vertical']} vertical, {d['lateral']} lateral and "
         f"{d['torsion']} torsional modes per rail ({total['default']}, against the paper's "
@@ -588,6 +692,25 @@ def render_blocks(output: dict) -> dict:
             "are the 20 kHz rail modes', and the step is theirs."
         )
     blocks["eigen"] = eigen
+
+    rec = output["receptance"]
+
+    def band(r: dict) -> str:
+        hz = r["worst_band_hz"]
+        return f"{r['worst_band']:#.2g} ({f'{hz / 1e3:g} kHz' if hz >= 1000 else f'{hz} Hz'} band)"
+
+    table = [
+        f"| | median, default | worst third-octave band mean, default | the same, paper's "
+        f"{rec['paper']['modes']} modes |",
+        "|---|---|---|---|",
+    ]
+    for key, label in (("over_sleeper", "over a sleeper"), ("mid_span", "mid-span")):
+        d, p = rec["default"][key], rec["paper"][key]
+        table.append(
+            f"| {label} | {d['median']:#.2g} | {band(d)} | median {p['median']:#.2g}, worst band "
+            f"{band(p)} |"
+        )
+    blocks["receptance"] = "\n".join(table)
 
     run = output.get("provenance")
     blocks["provenance"] = (
