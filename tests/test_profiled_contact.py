@@ -240,3 +240,9 @@ def test_kinematic_hunting_has_klingels_wavelength(tmp_path):
     # creep forces' finite stiffness (m omega^2 y against f22 psi, a few per cent at 20 m/s)
     # and the flexible rails under the contact lengthen it
     assert wavelength == pytest.approx(klingel, rel=0.05)
+    # the creep forces' frictional work is never negative: F opposes the creepage (in linear
+    # theory T gamma = G a b (C11 xi_x^2 + C22 xi_y^2 + a b C33 phi^2)), up to the round-off of
+    # sums of products of its size
+    wear = out["wear_number_n"]
+    assert wear.max() > 0.0
+    assert wear.min() >= -1e-9 * wear.max()

@@ -1335,4 +1335,5 @@ contact_states! {
     track_lateral_force_n => |c| c.geometry.map_or(f64::NAN, |g| g.lateral_force_n),
     track_vertical_force_n => |c| c.geometry.map_or(f64::NAN, |g| g.vertical_force_n),
     lateral_position_m => |c| c.geometry.map_or(f64::NAN, |g| g.lateral_m),
+    wear_number_n => |c| c.geometry.map_or(f64::NAN, |g| g.wear_number_n),
 }

@@ -443,6 +443,7 @@ CHANNEL_LABELS = {
     "track_lateral_force_n": ("lateral contact force Y on the wheel along the track's y", "N"),
     "track_vertical_force_n": ("vertical contact force Q on the wheel", "N"),
     "y_over_q": ("ratio Y/Q of the track forces (0 without contact)", "1"),
+    "wear_number_n": ("wear number T gamma: frictional work of the creep forces per metre", "N"),
     "sleeper_moment_n_m": ("bending moment in the sleeper", "N m"),
     "ballast_force_n": ("total ballast force under the sleeper (compressive positive)", "N"),
     "pad_force_n": ("vertical pad force (compressive positive)", "N"),

@@ -46,6 +46,7 @@ GEOMETRY_CHANNELS = (
     "rolling_radius_m",
     "track_lateral_force_n",
     "track_vertical_force_n",
+    "wear_number_n",
 )
 #: Records every run keeps per wheel, in the kernel's order (docs/case-format.md channel names).
 WHEEL_CHANNELS = tuple(c for c in _KERNEL_WHEEL_CHANNELS if c not in GEOMETRY_CHANNELS)

@@ -17,7 +17,7 @@ pub type WheelChannel = (&'static str, fn(&ContactState) -> f64);
 /// their layout and the Python side's channel names (`_core.wheel_channels`) come from. The
 /// last `GEOMETRY_CHANNELS` are the contact geometry's (0 without the profiles, where the
 /// Python side leaves them out).
-pub const WHEEL_CHANNELS: [WheelChannel; 13] = [
+pub const WHEEL_CHANNELS: [WheelChannel; 14] = [
     ("contact_position_m", |c| c.position_m),
     ("normal_force_n", |c| c.normal_force_n),
     ("longitudinal_force_n", |c| c.forces.longitudinal_n),
@@ -31,17 +31,18 @@ pub const WHEEL_CHANNELS: [WheelChannel; 13] = [
     ("rolling_radius_m", |c| geometry(c).rolling_radius_m),
     ("track_lateral_force_n", |c| geometry(c).lateral_force_n),
     ("track_vertical_force_n", |c| geometry(c).vertical_force_n),
+    ("wear_number_n", |c| geometry(c).wear_number_n),
 ];
 
 /// The channels of `WHEEL_CHANNELS` that only the contact geometry of the profiles fills.
-pub const GEOMETRY_CHANNELS: usize = 6;
+pub const GEOMETRY_CHANNELS: usize = 7;
 
 /// A contact state's geometry, zeros without the profiles.
 fn geometry(c: &ContactState) -> GeometryState {
     c.geometry.unwrap_or_default()
 }
 
-/// Records of one chunk: `time_s[i]` and `wheel[(i * n_wheels + w) * 13 + c]`.
+/// Records of one chunk: `time_s[i]` and `wheel[(i * n_wheels + w) * 14 + c]`.
 #[derive(Clone, Debug, Default)]
 pub struct Records {
     pub time_s: Vec<f64>,

@@ -82,6 +82,9 @@ pub struct GeometryState {
     /// The contact ellipse's semi-axes (rolling, lateral) and Kalker's coefficients.
     pub semi_axes_m: (f64, f64),
     pub coefficients: [f64; 3],
+    /// The wear number T gamma: the creep forces' frictional work per metre rolled,
+    /// -(F_x xi_x + F_y xi_y + M_z phi) with the forces on the wheel (N = J/m).
+    pub wear_number_n: f64,
 }
 
 /// Everything the contact of one wheel gives at one instant (forces on the wheel).
@@ -896,6 +899,9 @@ impl System {
                 vertical_force_n: at_contact[2],
                 semi_axes_m: semi_axes,
                 coefficients: p.kalker,
+                wear_number_n: -(tangential.longitudinal_n * creep[0]
+                    + tangential.lateral_n * creep[1]
+                    + tangential.spin_moment_n_m * creep[2]),
             }),
         };
         (on_wheel, on_rail, state)
