@@ -246,3 +246,28 @@ def test_kinematic_hunting_has_klingels_wavelength(tmp_path):
     wear = out["wear_number_n"]
     assert wear.max() > 0.0
     assert wear.min() >= -1e-9 * wear.max()
+
+
+def test_a_run_on_the_profiles_writes_its_channels_and_summary(tmp_path):
+    # railcyc run end to end on the default preset: the geometry channels and Y/Q in the
+    # series, and the summary's track forces are those of the series
+    import json
+
+    from railcyc.cli import main
+
+    case = tmp_path / "s1002.toml"
+    case.write_text('[vehicle]\nwheel_profile = "S1002"\n[track]\nrail_profile = "60E1"\n')
+    out = tmp_path / "run"
+    args = ["run", str(case), "--out", str(out), "--duration", "0.003", "--no-plot"]
+    assert main([*args, "--no-progress"]) == 0
+    series = np.load(out / "series.npz")
+    for name in (*GEOMETRY_CHANNELS, "y_over_q"):
+        assert series[name].shape == series["normal_force_n"].shape, name
+    y, q = series["track_lateral_force_n"], series["track_vertical_force_n"]
+    np.testing.assert_array_equal(series["y_over_q"], y / q)
+    summary = json.loads((out / "summary.json").read_text())["track_forces"]
+    np.testing.assert_array_equal(summary["max_abs_y_over_q"], np.abs(y / q).max(axis=0))
+    # wheel 0 on rail 0 (left), wheel 1 on rail 1
+    assert summary["max_lateral_force_n_per_rail"] == list(np.abs(y).max(axis=0))
+    # centred on the tread: both wheels touch at S1002's tread angle, well below the flange's
+    assert np.all(np.abs(series["contact_angle_rad"]) < 0.1)
