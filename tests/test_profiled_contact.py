@@ -271,3 +271,48 @@ def test_a_run_on_the_profiles_writes_its_channels_and_summary(tmp_path):
     assert summary["max_lateral_force_n_per_rail"] == list(np.abs(y).max(axis=0))
     # centred on the tread: both wheels touch at S1002's tread angle, well below the flange's
     assert np.all(np.abs(series["contact_angle_rad"]) < 0.1)
+
+
+def test_the_rail_takes_the_contact_force_at_the_contact_point():
+    # the rail's modal forces from the contact, in flange contact (7 mm) and on the tread:
+    # Phi(x)^T A with the force (-Y, -Q) at the contact point, y_c from the rail's centre line
+    # and z_c below the top of rail: A = (-Y, -Q, (z_head + z_c) Y - y_c Q, 0, 0) in (w_y, w_z,
+    # psi_x, psi_y, psi_z), torsion's arm from the point itself (no creep forces; the paper's
+    # track without R, the rails undeformed and at rest, so the pads carry nothing)
+    case = resolve_case(
+        {
+            "preset": "paper",
+            "vehicle": {"wheel_profile": "S1002"},
+            "track": {"rail_profile": "60E1"},
+            "contact": {"tangential": "none"},
+        }
+    )
+    model = build_model(case)
+    core = _kernel(model)
+    spec = model.kernel_spec()
+    n_modes, z_head = model.n_rail_modes, spec["rails"]["head_above_axis_m"]
+    gravity = model.gravity_m_per_s2 * spec["rails"]["gravity_force"]
+    for lateral in (7e-3, -2e-3):
+        y = _state_at(core, model, lateral, 1e-4)
+        dv = core.rhs(0.0, y)[core.n_dof :]
+        c = core.contact(0.0, y)
+        for w in range(2):
+            rail = int(model.vehicle.wheel_rail[w])
+            x = model.start_position_m + model.vehicle.wheel_offset_x_m[w]
+            table = model.contact_geometry[w]
+            z_c = np.interp(c.lateral_position_m[w], table["lateral_m"], table["height_m"])
+            y_c = c.contact_on_rail_m[w]
+            big_y, big_q = c.track_lateral_force_n[w], c.track_vertical_force_n[w]
+            a = np.array([-big_y, -big_q, (z_head + z_c) * big_y - y_c * big_q, 0.0, 0.0])
+            phi = model.basis.shapes(x)[0][0]  # (n_modes, 5)
+            modal = dv[rail * n_modes : (rail + 1) * n_modes] - gravity
+            expected = phi @ a
+            # sums over the five components of the shapes: round-off of the largest term
+            scale = np.abs(phi).max() * np.abs(a).max()
+            np.testing.assert_allclose(modal, expected, rtol=0, atol=1e-12 * scale)
+        # in flange contact the torsion arm is the flange's: the lateral force's arm reaches
+        # about 10 mm down the gauge face
+        if lateral > 0:
+            assert c.contact_angle_rad[0] > 1.0
+            table = model.contact_geometry[0]
+            assert np.interp(c.lateral_position_m[0], table["lateral_m"], table["height_m"]) < -5e-3
