@@ -294,6 +294,7 @@ def test_the_summary_says_where_each_wheel_s_extremes_occur(tmp_path):
             speed_m_per_s=speed,
             vehicle=SimpleNamespace(n_wheels=2),
             case={"track": {"bay_length_m": bay, "bays": bays}},
+            contact_geometry=[],  # no wheel and rail profiles
         ),
         time_step_s=1e-3,
         record_every=1,
