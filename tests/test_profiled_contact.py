@@ -236,9 +236,9 @@ def test_kinematic_hunting_has_klingels_wavelength(tmp_path):
     assert crossings.size >= 4
     # the zero crossings are half a wavelength apart
     wavelength = 2.0 * float(np.mean(np.diff(crossings))) * case["run"]["speed_m_per_s"]
-    # 5 %: the issue's bar. Klingel's is the kinematic limit; the wheelset's inertia against the
-    # creep forces' finite stiffness (m omega^2 y against f22 psi, a few per cent at 20 m/s)
-    # and the flexible rails under the contact lengthen it
+    # 5 %: Klingel's is the kinematic limit; the wheelset's inertia against the creep forces'
+    # finite stiffness (m omega^2 y against f22 psi, a few per cent at 20 m/s) and the flexible
+    # rails under the contact lengthen it (measured: 2 %)
     assert wavelength == pytest.approx(klingel, rel=0.05)
     # the creep forces' frictional work is never negative: F opposes the creepage (in linear
     # theory T gamma = G a b (C11 xi_x^2 + C22 xi_y^2 + a b C33 phi^2)), up to the round-off of

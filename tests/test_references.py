@@ -381,7 +381,13 @@ def test_every_output_channel_and_summary_key_is_documented(tmp_path):
     series = load_series(tmp_path / "run")
     text = _case_format()
     channels = _rows(_section(text, "### Channels"))
-    assert set(series) == set(channels)
+    # the contact geometry's channels come with the wheel and rail profiles alone
+    # (test_profiled_contact runs them)
+    from railcyc.run.simulate import GEOMETRY_CHANNELS
+
+    with_profiles = {*GEOMETRY_CHANNELS, "y_over_q"}
+    assert with_profiles <= set(channels)
+    assert set(series) == set(channels) - with_profiles
     for name, values in series.items():
         # the documented shape, "(n_t, n_wheels)", has as many axes as the array
         axes = [a for a in channels[name][0].strip("()").split(",") if a.strip()]

@@ -76,8 +76,8 @@ def _kernel(
 #: Newton steps the static solve may take before it counts as not converging.
 STATIC_MAX_ITERATIONS = 60
 #: With the wheel and rail profiles: the tangent leaves out how the rail's lateral motion moves
-#: the contact (docs/wheel-rail-geometry.md, "One right-hand side"), so Newton's steps converge
-#: linearly there. Measured: 95 steps for a cone of conicity 0.2 on weak primary springs.
+#: the contact (docs/wheel-rail-geometry.md, "In the dynamic model"), so Newton's steps
+#: converge linearly there. Measured: 95 steps for a cone of conicity 0.2 on weak primary springs.
 STATIC_MAX_ITERATIONS_PROFILES = 300
 
 

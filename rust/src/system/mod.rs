@@ -816,8 +816,8 @@ impl System {
         (u_rail_z, approach)
     }
 
-    /// One wheel's contact on the profiles' geometry (docs/wheel-rail-geometry.md, "In the
-    /// dynamic model"): the force and moment on the wheel at its reference point, the
+    /// One wheel's contact on the profiles' geometry (docs/wheel-rail-geometry.md,
+    /// "In the dynamic model"): the force and moment on the wheel at its reference point, the
     /// generalised force on the rail at the head, and the contact state. `given`: the
     /// vertical force and the rail's vertical displacement solved with R.
     #[allow(clippy::too_many_arguments)]
