@@ -239,6 +239,15 @@ SOURCES = (
         pages=("docs/validation.md",),
     ),
     Source(
+        name="residual_flexibility",
+        script="docs/residual_flexibility.py",
+        kind="slow",
+        inputs=(),
+        why="dense solves of the mixed system with R over every seat, for four modal contents, "
+        "and receptances over 190 frequencies: 2-3 min on one core",
+        pages=("docs/validation.md",),
+    ),
+    Source(
         name="settlement_laps",
         script="docs/settlement_laps.py",
         kind="slow",

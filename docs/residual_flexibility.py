@@ -2,7 +2,8 @@
 the load together: the tables of docs/validation.md,
 "A residual-flexibility correction instead of modes".
 
-    nice python docs/residual_flexibility.py    # about a minute on one core
+    nice python docs/residual_flexibility.py    # every table, printed (2-3 min on one core)
+    python docs/page_numbers.py regenerate residual_flexibility   # the page's blocks
 
 The rail of a ring keeps its modes up to a cut-off (rigid modes included); the modes left out
 answer a load at the seats and at the head almost statically, so they are represented by the
@@ -39,7 +40,9 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
+from pathlib import Path
 
 # one core: small dense solves, which threaded BLAS only slows down on a shared machine
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -463,7 +466,7 @@ def static_tables() -> None:
     print(flush=True)
 
 
-def sixty_bay_table() -> None:
+def sixty_bay_table() -> dict:
     """The paper's own 303 modes per rail on its 60 bays: the largest static error with R."""
     case = resolve_case({"preset": "paper", "run": {"gravity_m_per_s2": 0.0}})
     positions = {"over a sleeper": 30.5 * BAY_M, "mid-span": 30.0 * BAY_M}
@@ -476,10 +479,13 @@ def sixty_bay_table() -> None:
     rows = [("none (modes alone)", {"part": "none"})]
     rows += [(f"cross terms within {r:g} m", {"radius_m": r}) for r in (0.6, 1.2, 1.8)]
     rows += [("whole R", {})]
+    largest = {}
     for name, args in rows:
         e = static_errors(tracks, fe, **{"part": "full", **args})
-        print(f"| {name} | {100 * e[int(np.argmax(np.abs(e)))]:+.3f} % |")
+        largest[name] = 100 * e[int(np.argmax(np.abs(e)))]
+        print(f"| {name} | {largest[name]:+.3f} % |")
     print(flush=True)
+    return largest
 
 
 def _split_errors(tracks, fe, direction, radius) -> list:
@@ -672,7 +678,65 @@ def closed_form_check() -> None:
     print(flush=True)
 
 
-if __name__ == "__main__":
+# ---------------------------------------------------------------------------------------------
+# The page's blocks (a slow source of docs/page_numbers.py)
+# ---------------------------------------------------------------------------------------------
+#: The blocks of validation.md each function's printed tables fill, in the order printed.
+TABLE_BLOCKS = {
+    "static_tables": ("static", "parts", "directions"),
+    "structure_tables": ("cross_terms", "rates"),
+    "receptance_table": ("receptance",),
+}
+
+
+def _tables(text: str) -> list:
+    """The markdown tables of a printed text, each as its lines joined."""
+    tables, current = [], []
+    for line in text.splitlines() + [""]:
+        if line.startswith("|"):
+            current.append(line)
+        elif current:
+            tables.append("\n".join(current))
+            current = []
+    return tables
+
+
+def measure() -> dict:
+    """Every table the page quotes, as the functions above print it, and the 60-bay errors."""
+    import contextlib
+    import io
+
+    out: dict = {"tables": {}}
+    for name, blocks in TABLE_BLOCKS.items():
+        printed = io.StringIO()
+        with contextlib.redirect_stdout(printed):
+            globals()[name]()
+        tables = _tables(printed.getvalue())
+        assert len(tables) == len(blocks), (name, len(tables))
+        out["tables"].update(zip(blocks, tables))
+    with contextlib.redirect_stdout(io.StringIO()):
+        out["sixty_bay_largest_pct"] = sixty_bay_table()
+    return out
+
+
+def render_blocks(output: dict) -> dict:
+    """The tables of validation.md, "A residual-flexibility correction instead of modes", and
+    the sentence on the paper's own ring."""
+    e = list(output["sixty_bay_largest_pct"].values())
+    sixty = (
+        "On the paper's own ring (60 bays, 303 modes per rail) the largest error is "
+        f"{e[0]:+.2f} % with the modes alone, {e[1]:+.2f} % with the cross terms within 1 bay, "
+        f"{e[2]:+.3f} % within 2, {e[3]:+.3f} % within 3 and {abs(e[4]):.3f} % with the whole R."
+    )
+    return {**output["tables"], "sixty_bay": sixty}
+
+
+if __name__ == "__main__" and "--json" in sys.argv:
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from page_numbers import script_main  # docs/, this script's folder
+
+    script_main(__doc__, measure, render_blocks)
+elif __name__ == "__main__":
     t0 = time.perf_counter()
     closed_form_check()
     static_tables()
