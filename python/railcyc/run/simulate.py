@@ -46,6 +46,7 @@ GEOMETRY_CHANNELS = (
     "rolling_radius_m",
     "track_lateral_force_n",
     "track_vertical_force_n",
+    "wear_number_n",
 )
 #: Records every run keeps per wheel, in the kernel's order (docs/case-format.md channel names).
 WHEEL_CHANNELS = tuple(c for c in _KERNEL_WHEEL_CHANNELS if c not in GEOMETRY_CHANNELS)
@@ -75,8 +76,8 @@ def _kernel(
 #: Newton steps the static solve may take before it counts as not converging.
 STATIC_MAX_ITERATIONS = 60
 #: With the wheel and rail profiles: the tangent leaves out how the rail's lateral motion moves
-#: the contact (docs/wheel-rail-geometry.md, "One right-hand side"), so Newton's steps converge
-#: linearly there. Measured: 95 steps for a cone of conicity 0.2 on weak primary springs.
+#: the contact (docs/wheel-rail-geometry.md, "In the dynamic model"), so Newton's steps
+#: converge linearly there. Measured: 95 steps for a cone of conicity 0.2 on weak primary springs.
 STATIC_MAX_ITERATIONS_PROFILES = 300
 
 
