@@ -76,6 +76,10 @@ from railcyc.studies.references import (  # noqa: E402
 )
 
 BAY_M = 0.6
+#: The static bar of tests/test_standard_preset.py, in % of the FE answer.
+STATIC_BAR_PCT = 0.5
+#: What the printing functions measured, besides their tables: the page's findings (measure()).
+FINDINGS: dict = {}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -418,6 +422,11 @@ def static_tables() -> None:
             print(f"| {w}, {f} | {q} | {1e3 * fe[(w, f)][q]:.4f} | " + " | ".join(cells) + " |")
             i += 1
     print(flush=True)
+    labels = [f"{w}, {f}, {q}" for w, f in LOADS for q in QUANTITIES[f]]
+    FINDINGS["static_modes_alone_pct"] = {
+        lab: dict(zip(labels, (100 * e for e in errs[lab][0]))) for lab in CUTOFFS
+    }
+    FINDINGS["static_modes"] = n_modes
 
     # which part of R matters: the largest of the 8 errors
     parts = [
@@ -439,12 +448,15 @@ def static_tables() -> None:
     print()
     print("| R kept | " + " | ".join(CUTOFFS) + " |")
     print("|---|" + "---|" * len(CUTOFFS))
+    FINDINGS["parts_largest_pct"] = {}
     for name, args in parts:
         args = {"part": "full", **args}
         cells = []
-        for _, _, tracks in rows:
+        largest = FINDINGS["parts_largest_pct"][name] = {}
+        for label, _, tracks in rows:
             e = static_errors(tracks, fe, **args)
-            cells.append(f"{100 * e[int(np.argmax(np.abs(e)))]:+.2f} %")
+            largest[label] = 100 * e[int(np.argmax(np.abs(e)))]
+            cells.append(f"{largest[label]:+.2f} %")
         print(f"| {name} | " + " | ".join(cells) + " |")
     print(flush=True)
 
@@ -544,20 +556,27 @@ def receptance_table() -> None:
             few = slice(None, None, 40)
             mine = tr.frequency_response(force, tr.residual("none"), 2.0 * math.pi * F_ALL[few])
             assert np.abs(mine @ tr.t_head[2] - ref[key][few]).max() < 1e-8 * np.abs(ref[key]).max()
-            medians = []
-            for part in ("none", "full", "near"):
+            parts = ("none", "full", "near")
+            medians, worsts = {}, {}
+            for part in parts:
                 err = np.abs(np.log10(np.abs(h[part] / heckl[where])))
-                medians.append(f"{np.median(err[in_band]):.4f}")
-            cells = [", ".join(medians)]
-            for part in ("none", "full", "near"):
+                medians[part] = float(np.median(err[in_band]))
+            cells = [", ".join(f"{medians[part]:.4f}" for part in parts)]
+            for part in parts:
                 worst, centre = 0.0, 0.0
                 for lo, hi in nominal_third_octave_bands():
                     sel = (F_ALL >= lo) & (F_ALL < hi)
                     ratio = np.abs(h[part][sel]).mean() / np.abs(heckl[where][sel]).mean()
                     if abs(math.log10(ratio)) > abs(worst):
                         worst, centre = math.log10(ratio), math.sqrt(lo * hi)
+                worsts[part] = worst
                 cells.append(f"{worst:+.3f} ({centre:.0f} Hz)")
             i = int(np.argmax(deviation))
+            FINDINGS.setdefault("receptance", {}).setdefault(label, {})[where] = {
+                "median_decades": medians,
+                "worst_band_decades": worsts,
+                "equivalent_pad_largest_decades": float(deviation[i]),
+            }
             cells.append(f"{deviation[i]:.4f} ({F_ALL[i]:.0f} Hz), {np.median(deviation):.4f}")
             print(f"| {label} ({tr.n_r}) | {where} | " + " | ".join(cells) + " |", flush=True)
     print()
@@ -600,6 +619,12 @@ def structure_tables() -> None:
         " the same without the shear family's part |"
     )
     print("|---|---|---|---|---|---|---|")
+    rates = FINDINGS["rates"] = {
+        "step_s": step,
+        "rk4_bound_1_per_s": 2.785 / step,
+        "hertz_stiffness_n_per_m": k_hertz,
+        "by_content": {},
+    }
     for label, cut in CUTOFFS.items():
         case = static_case(cut)
         tr = Track(case, POSITIONS["mid-span"])
@@ -610,6 +635,17 @@ def structure_tables() -> None:
         own = own_seat_rates(tr, r_pp[:6, :6])
         fastest = internal_rates(tr, r_pp)
         bending = internal_rates(tr, tr.residual("full", shear_family=False)[0])
+        torsion_own = tr.residual("full", directions=["torsion"])[0][1, 1]
+        rates["by_content"][label] = {
+            "head_share": float(head_zz / (head_zz + 1 / k_hertz)),
+            "own_seat_1_per_s": [float(own[c]) for c in (0, 1, 2)],
+            "fastest_1_per_s": fastest,
+            "without_shear_family_1_per_s": bending,
+            # the lateral foot compliance the torsion's own R gives, over the lateral pad's
+            "torsion_foot_over_lateral_pad": float(torsion_own * tr.k_p[1, 1]),
+            # omega C_p / K_p of the vertical pad at 1 kHz
+            "vertical_pad_loss_1khz": float(2e3 * math.pi * tr.c_p[2, 2] / tr.k_p[2, 2]),
+        }
         print(
             f"| {label} | {r_zz:.3g} | {r_zz / (r_zz + 1 / k_pz):.3f} | "
             f"{head_zz / (head_zz + 1 / k_hertz):.3f} | "
@@ -716,19 +752,183 @@ def measure() -> dict:
         out["tables"].update(zip(blocks, tables))
     with contextlib.redirect_stdout(io.StringIO()):
         out["sixty_bay_largest_pct"] = sixty_bay_table()
+    out["findings"] = FINDINGS
     return out
 
 
+def _first_within_bar(largest: dict, label: str):
+    """The first of the cross-term rows whose largest static error for ``label`` meets the bar."""
+    for name, errors in largest.items():
+        if name.startswith("+ cross terms") and abs(errors[label]) <= STATIC_BAR_PCT:
+            return name
+    return None
+
+
+def _sci(x: float, digits: int = 3) -> str:
+    """``x`` to ``digits`` significant digits, as the page writes it (1.39e5, 2e-5)."""
+    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
+    mantissa = mantissa.rstrip("0").rstrip(".") if "." in mantissa else mantissa
+    return f"{mantissa}e{int(exponent)}"
+
+
+#: The page's names of the static table's quantities.
+QUANTITY_NAMES = {
+    "lateral_m": "lateral displacement",
+    "vertical_m": "deflection",
+    "roll_rad": "roll",
+}
+
+
+def _prose_blocks(output: dict) -> dict:
+    """The findings between the tables, every number from the measured output."""
+    f = output["findings"]
+    parts = f["parts_largest_pct"]
+    labels = list(CUTOFFS)
+    paper, rest = labels[0], labels[1:]
+    paper_row = _first_within_bar(parts, paper)
+    nearest = "+ cross terms within 0.3 m (load to its nearest seats)"
+    if all(abs(parts[nearest][lab]) <= STATIC_BAR_PCT for lab in rest):
+        rest_text = f"from {rest[0]} on the load's coupling to its nearest seats suffices"
+    else:
+        rest_text = f"from {rest[0]} on, " + ", ".join(
+            f"{lab}: {_first_within_bar(parts, lab)}" for lab in rest
+        )
+    paper_text = paper_row.removeprefix("+ ") if paper_row else "more than any cut of the table"
+    parts_findings = (
+        "The load point's own R alone overshoots (the last column of the static table above, "
+        "from the free ring's tail, is the same correction), and the seats' own R barely helps: "
+        "the truncated modes' compliance at the load is carried by the nearby seats, and what "
+        "closes the gap is the cross terms between the load and the seats next to it, then "
+        f"between neighbouring seats. With the paper's content the bar ({STATIC_BAR_PCT:g} %) "
+        f"needs the {paper_text}; {rest_text}."
+    )
+    shear = max(abs(v) for v in parts["whole R without the thickness-shear family's part"].values())
+    shear_findings = (
+        "The thickness-shear family, which no preset's basis holds (`rail.shear_family = "
+        "false`), carries a part of R that no cut-off removes (most of the section rotation's "
+        f"flexibility under a moment); it moves the static answers by up to {shear:.2f} %. Per "
+        "direction, the paper's content, one direction's cross terms cut at a radius and the "
+        "others' whole (each seat's own block kept):"
+    )
+    alone = f["static_modes_alone_pct"][paper]
+    worst = max(alone, key=lambda k: abs(alone[k]))
+    where, force, quantity = worst.split(", ")
+    where = "at mid-span" if where == "mid-span" else where
+    rates = f["rates"]
+    paper_rates = rates["by_content"][paper]
+    torsion_findings = (
+        "The torsion's cross terms matter furthest (the per-direction table): the largest error "
+        f"of the modes alone is the {QUANTITY_NAMES[quantity]} under the {force} load {where} "
+        f"({abs(alone[worst]):.1f} %), and the torsion's own R, at the foot h_foot below the "
+        f"axis, is {100 * paper_rates['torsion_foot_over_lateral_pad']:.1f} % of the lateral "
+        "pad's compliance there."
+    )
+    rec = f["receptance"]
+    rec_paper = next(iter(rec.values()))
+    median = max(v["median_decades"]["full"] for v in rec_paper.values())
+    band = max(abs(v["worst_band_decades"]["full"]) for v in rec_paper.values())
+    meets = median <= 0.02 and band <= 0.05  # tests/test_receptance.py's bars
+    receptance_findings = (
+        f"The paper's 101 modes with R {'meet' if meets else 'miss'} both receptance bars: "
+        f"within {median:.4f} decades median and {band:.3f} in the worst band (the modes-only "
+        "default's are in the receptance table above). The last column is the pads in series "
+        "with R replaced by an equivalent pad without an internal state (next list)."
+    )
+    rates_intro = (
+        "What a kernel implementation would live with (the same script; the paper preset's "
+        f"step of {_sci(rates['step_s'])} s, whose RK4 bound on a real rate is 2.785 / h = "
+        f"{_sci(rates['rk4_bound_1_per_s'])} 1/s; Hertz tangent stiffness at the 100 kN wheel "
+        f"load {_sci(rates['hertz_stiffness_n_per_m'])} N/m):"
+    )
+    bound = rates["rk4_bound_1_per_s"]
+    by = rates["by_content"].values()
+    every = [
+        name
+        for c, name in enumerate(("longitudinal", "lateral", "vertical"))
+        if all(v["own_seat_1_per_s"][c] > bound for v in by)
+    ]
+    all_rates = [r for v in by for r in v["own_seat_1_per_s"] + [v["fastest_1_per_s"]]]
+    fastest = max(v["fastest_1_per_s"] for v in by)
+    pad_item = (
+        "- The pads are Kelvin-Voigt; with R in series the pad force g becomes an internal "
+        "state per seat component (C_p R g' + (I + K_p R) g = forcing, from u = A q + R g), "
+        "whose rates (the table) are faster than RK4 allows at the step of "
+        f"{_sci(rates['step_s'])} s ({' and '.join(every) or 'none'} at every cut-off: a step "
+        f"of {_sci(2.785 / fastest, 1)} s would be needed; the pads' undamped rotations are "
+        "algebraic). "
+        "The state cannot ride on the explicit RK4. With time constants of "
+        f"{1e6 / max(all_rates):.1f}-{1e6 / min(all_rates):.0f} us it can be eliminated by an "
+        "equivalent pad coupling the seats, K_eff = K_p (I + R K_p)^-1 and "
+        "C_eff = (I + K_p R)^-1 C_p (I + R K_p)^-1, the series impedance to first order in "
+        "frequency: its error is second order in omega C_p / K_p "
+        f"({paper_rates['vertical_pad_loss_1khz']:.1f} for the vertical pad at 1 kHz) weighted "
+        "by K_p R, up to "
+    )
+    eq = max(
+        (v["equivalent_pad_largest_decades"], where)
+        for content in rec.values()
+        for where, v in content.items()
+    )
+    pad_item += (
+        f"{eq[0]:.4f} decades of the receptance ({100 * (10 ** eq[0] - 1):.1f} %, {eq[1]}; the "
+        "receptance table's last column). Exact instead: integrate the state implicitly or "
+        "exponentially over the step (it is linear with constant coefficients). The "
+        "longitudinal rate comes from the shear family's part of R (h_foot^2 R_psi_y psi_y) "
+        "and is about the same at every cut-off (within "
+        f"{100 * (fastest / min(v['fastest_1_per_s'] for v in by) - 1):.0f} %); without that "
+        f"part it would be faster ({_sci(paper_rates['without_shear_family_1_per_s'])} 1/s with "
+        "the paper's content)."
+    )
+    contact_item = (
+        "- The contact: R at the head takes "
+        f"{100 * paper_rates['head_share']:.0f} % of the compliance of Hertz + R in series "
+        "with the paper's content (a massless spring in series with Hertz), so the Hertz law "
+        "becomes implicit: a scalar equation per wheel per stage, "
+        "N = C_H (delta - R_hh N - sum of R_hp g over the seats within 2 bays)^1.5, with the "
+        "seats' forces in turn depending on N through R_ph (a small local solve). R_hh is the "
+        "same everywhere on the ring and R_hp depends only on the distance to the seat, so one "
+        "table R(d) (5 x 5 per distance) serves the moving wheel. The creep forces' directions "
+        "would need the same, and the creepages the rate of the residual deformation: not "
+        "worked out."
+    )
+    sixty = output["sixty_bay_largest_pct"]
+    two_bays = parts["+ cross terms within 2 bays"][paper]
+    rec_near_median = max(v["median_decades"]["near"] for v in rec_paper.values())
+    rec_near_band = max(abs(v["worst_band_decades"]["near"]) for v in rec_paper.values())
+    one_bay = parts["+ cross terms within 1 bay"][rest[0]]
+    summary = (
+        "So it buys the static and receptance convergence far more cheaply than modes: with the "
+        "paper's 303 modes per rail and R coupled within 2 bays, the static errors are within "
+        f"{abs(sixty['cross terms within 1.2 m']):.2f} % on 60 bays and {abs(two_bays):.2f} % "
+        f"on 20 (bar {STATIC_BAR_PCT:g} %) and the receptance within {rec_near_median:.4f} "
+        f"decades median and {rec_near_band:.3f} per band (bars 0.02 and 0.05). R is "
+        "quasi-static, so it stands for the left-out modes' stiffness but not their inertia, "
+        "which is right only well below the lowest left-out mode; the receptance checks only "
+        "the vertical, and the prototype below checks the impact for the vertical plane only. "
+        f"R at {rest[0]} in every direction ({f['static_modes'][rest[0]]} modes per rail on "
+        f"the 20 bays) is statically within {abs(one_bay):.2f} % with R coupled within one bay."
+    )
+    return {
+        "parts_findings": parts_findings,
+        "shear_findings": shear_findings,
+        "torsion_findings": torsion_findings,
+        "receptance_findings": receptance_findings,
+        "rates_intro": rates_intro,
+        "rates_findings": pad_item + "\n" + contact_item,
+        "summary": summary,
+    }
+
+
 def render_blocks(output: dict) -> dict:
-    """The tables of validation.md, "A residual-flexibility correction instead of modes", and
-    the sentence on the paper's own ring."""
+    """The tables of validation.md, "A residual-flexibility correction instead of modes", the
+    sentence on the paper's own ring and the findings between them."""
     e = list(output["sixty_bay_largest_pct"].values())
     sixty = (
         "On the paper's own ring (60 bays, 303 modes per rail) the largest error is "
         f"{e[0]:+.2f} % with the modes alone, {e[1]:+.2f} % with the cross terms within 1 bay, "
         f"{e[2]:+.3f} % within 2, {e[3]:+.3f} % within 3 and {abs(e[4]):.3f} % with the whole R."
     )
-    return {**output["tables"], "sixty_bay": sixty}
+    return {**output["tables"], "sixty_bay": sixty, **_prose_blocks(output)}
 
 
 if __name__ == "__main__" and "--json" in sys.argv:
