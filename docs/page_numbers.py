@@ -205,6 +205,17 @@ SOURCES = (
         pages=("docs/residual-flexibility.md",),
     ),
     Source(
+        name="residual_band",
+        script="docs/residual_band.py",
+        kind="fast",
+        inputs=("tests/test_residual_flexibility.py",),
+        rel_tol=5e-4,
+        abs_tol=1e-9,
+        why="static solves to round-off (the whole R's error is round-off itself, 1e-13 % or "
+        "so): the page prints 2 to 4 significant digits, which only a change of the model moves",
+        pages=("docs/residual-flexibility.md",),
+    ),
+    Source(
         name="corrugation_checks",
         script="docs/corrugation_checks.py",
         kind="fast",
@@ -277,6 +288,14 @@ SOURCES = (
         pages=("docs/settlement.md",),
     ),
 )
+
+
+def sci(x: float, digits: int = 3) -> str:
+    """``x`` to ``digits`` significant digits in the pages' notation: 1.39e5, 2e-5."""
+    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
+    if "." in mantissa:
+        mantissa = mantissa.rstrip("0").rstrip(".")
+    return f"{mantissa}e{int(exponent)}"
 
 
 def script_main(doc: str, measure, render_blocks, argv=None) -> None:

@@ -51,6 +51,9 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # docs/, this script's folder
+from page_numbers import sci, script_main  # noqa: E402
+
 from railcyc.case import resolve_case  # noqa: E402
 from railcyc.model import build_model  # noqa: E402
 from railcyc.model.modal import (  # noqa: E402
@@ -764,13 +767,6 @@ def _first_within_bar(largest: dict, label: str):
     return None
 
 
-def _sci(x: float, digits: int = 3) -> str:
-    """``x`` to ``digits`` significant digits, as the page writes it (1.39e5, 2e-5)."""
-    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
-    mantissa = mantissa.rstrip("0").rstrip(".") if "." in mantissa else mantissa
-    return f"{mantissa}e{int(exponent)}"
-
-
 #: The page's names of the static table's quantities.
 QUANTITY_NAMES = {
     "lateral_m": "lateral displacement",
@@ -836,9 +832,9 @@ def _prose_blocks(output: dict) -> dict:
     )
     rates_intro = (
         "What a kernel implementation would live with (the same script; the paper preset's "
-        f"step of {_sci(rates['step_s'])} s, whose RK4 bound on a real rate is 2.785 / h = "
-        f"{_sci(rates['rk4_bound_1_per_s'])} 1/s; Hertz tangent stiffness at the 100 kN wheel "
-        f"load {_sci(rates['hertz_stiffness_n_per_m'])} N/m):"
+        f"step of {sci(rates['step_s'])} s, whose RK4 bound on a real rate is 2.785 / h = "
+        f"{sci(rates['rk4_bound_1_per_s'])} 1/s; Hertz tangent stiffness at the 100 kN wheel "
+        f"load {sci(rates['hertz_stiffness_n_per_m'])} N/m):"
     )
     bound = rates["rk4_bound_1_per_s"]
     by = rates["by_content"].values()
@@ -853,8 +849,8 @@ def _prose_blocks(output: dict) -> dict:
         "- The pads are Kelvin-Voigt; with R in series the pad force g becomes an internal "
         "state per seat component (C_p R g' + (I + K_p R) g = forcing, from u = A q + R g), "
         "whose rates (the table) are faster than RK4 allows at the step of "
-        f"{_sci(rates['step_s'])} s ({' and '.join(every) or 'none'} at every cut-off: a step "
-        f"of {_sci(2.785 / fastest, 1)} s would be needed; the pads' undamped rotations are "
+        f"{sci(rates['step_s'])} s ({' and '.join(every) or 'none'} at every cut-off: a step "
+        f"of {sci(2.785 / fastest, 1)} s would be needed; the pads' undamped rotations are "
         "algebraic). "
         "The state cannot ride on the explicit RK4. With time constants of "
         f"{1e6 / max(all_rates):.1f}-{1e6 / min(all_rates):.0f} us it can be eliminated by an "
@@ -876,7 +872,7 @@ def _prose_blocks(output: dict) -> dict:
         "longitudinal rate comes from the shear family's part of R (h_foot^2 R_psi_y psi_y) "
         "and is about the same at every cut-off (within "
         f"{100 * (fastest / min(v['fastest_1_per_s'] for v in by) - 1):.0f} %); without that "
-        f"part it would be faster ({_sci(paper_rates['without_shear_family_1_per_s'])} 1/s with "
+        f"part it would be faster ({sci(paper_rates['without_shear_family_1_per_s'])} 1/s with "
         "the paper's content)."
     )
     contact_item = (
@@ -932,9 +928,6 @@ def render_blocks(output: dict) -> dict:
 
 
 if __name__ == "__main__" and "--json" in sys.argv:
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from page_numbers import script_main  # docs/, this script's folder
-
     script_main(__doc__, measure, render_blocks)
 elif __name__ == "__main__":
     t0 = time.perf_counter()
