@@ -298,6 +298,17 @@ def sci(x: float, digits: int = 3) -> str:
     return f"{mantissa}e{int(exponent)}"
 
 
+def provenance_sentence(output: dict, name: str) -> str:
+    """When, where and how long a slow source's stored output took to make, for its page."""
+    run = output.get("provenance")
+    if not run:
+        return f"Not yet made by `python docs/page_numbers.py regenerate {name}`."
+    return (
+        f"Made on {run['date']} ({run['machine']}, load average {run['load_average']:g} from "
+        f"other work): `{run['command']}` took {run['wall_time_s'] / 60:.0f} min wall."
+    )
+
+
 def script_main(doc: str, measure, render_blocks, argv=None) -> None:
     """The command line of a script that draws no figure: ``--json OUT`` stores what
     ``measure()`` gives, and its blocks are printed."""

@@ -52,7 +52,7 @@ import numpy as np  # noqa: E402
 import scipy.linalg  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # docs/, this script's folder
-from page_numbers import sci, script_main  # noqa: E402
+from page_numbers import provenance_sentence, sci, script_main  # noqa: E402
 
 from railcyc.case import resolve_case  # noqa: E402
 from railcyc.model import build_model  # noqa: E402
@@ -500,6 +500,7 @@ def sixty_bay_table() -> dict:
         largest[name] = 100 * e[int(np.argmax(np.abs(e)))]
         print(f"| {name} | {largest[name]:+.3f} % |")
     print(flush=True)
+    FINDINGS["sixty_bay_modes"] = tracks["mid-span"].n_r
     return largest
 
 
@@ -894,7 +895,8 @@ def _prose_blocks(output: dict) -> dict:
     one_bay = parts["+ cross terms within 1 bay"][rest[0]]
     summary = (
         "So it buys the static and receptance convergence far more cheaply than modes: with the "
-        "paper's 303 modes per rail and R coupled within 2 bays, the static errors are within "
+        f"paper's {f['sixty_bay_modes']} modes per rail and R coupled within 2 bays, the static "
+        "errors are within "
         f"{abs(sixty['cross terms within 1.2 m']):.2f} % on 60 bays and {abs(two_bays):.2f} % "
         f"on 20 (bar {STATIC_BAR_PCT:g} %) and the receptance within {rec_near_median:.4f} "
         f"decades median and {rec_near_band:.3f} per band (bars 0.02 and 0.05). R is "
@@ -919,12 +921,34 @@ def render_blocks(output: dict) -> dict:
     """The tables of validation.md, "A residual-flexibility correction instead of modes", the
     sentence on the paper's own ring and the findings between them."""
     e = list(output["sixty_bay_largest_pct"].values())
+    findings = output["findings"]
+    paper = next(iter(CUTOFFS))
     sixty = (
-        "On the paper's own ring (60 bays, 303 modes per rail) the largest error is "
+        f"On the paper's own ring (60 bays, {findings['sixty_bay_modes']} modes per rail) the "
+        "largest error is "
         f"{e[0]:+.2f} % with the modes alone, {e[1]:+.2f} % with the cross terms within 1 bay, "
         f"{e[2]:+.3f} % within 2, {e[3]:+.3f} % within 3 and {abs(e[4]):.3f} % with the whole R."
     )
-    return {**output["tables"], "sixty_bay": sixty, **_prose_blocks(output)}
+    reproduce = (
+        "Reproduce every table of this section: `python docs/page_numbers.py regenerate "
+        "residual_flexibility` (a slow source of the page numbers; "
+        "`nice python docs/residual_flexibility.py` prints every table; "
+        "`tests/test_ring_flexibility.py` checks the closed form against the modal sum of both "
+        f"Timoshenko families). {provenance_sentence(output, 'residual_flexibility')}"
+    )
+    static_intro = (
+        "Static head response against the FE track (the static table above: 20 bays, the same "
+        "loads), the modes alone and the modes + the whole R. The paper's content is "
+        f"{findings['static_modes'][paper]} modes per rail on this ring (the cut-offs of its "
+        f"{findings['sixty_bay_modes']} on 60 bays); the cut-offs are on every direction:"
+    )
+    return {
+        **output["tables"],
+        "sixty_bay": sixty,
+        "reproduce": reproduce,
+        "static_intro": static_intro,
+        **_prose_blocks(output),
+    }
 
 
 if __name__ == "__main__" and "--json" in sys.argv:

@@ -36,6 +36,9 @@ from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # docs/, this script's folder
+from page_numbers import provenance_sentence, script_main  # noqa: E402
+
 from railcyc import case as _case
 from railcyc.model import build_model
 from railcyc.model.modal import rail_modal_basis
@@ -712,20 +715,11 @@ def render_blocks(output: dict) -> dict:
         )
     blocks["receptance"] = "\n".join(table)
 
-    run = output.get("provenance")
-    blocks["provenance"] = (
-        f"Made on {run['date']} ({run['machine']}, load average {run['load_average']:g} from "
-        f"other work): `{run['command']}` took {run['wall_time_s'] / 60:.0f} min wall."
-        if run
-        else "Not yet made by `python docs/page_numbers.py regenerate standard_convergence`."
-    )
+    blocks["provenance"] = provenance_sentence(output, "standard_convergence")
     return blocks
 
 
 if __name__ == "__main__" and "--json" in sys.argv:
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from page_numbers import script_main  # docs/, this script's folder
-
     script_main(__doc__, measure, render_blocks)
 elif __name__ == "__main__":
     unknown = set(sys.argv[1:]) - set(PARTS)
