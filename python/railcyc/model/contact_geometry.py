@@ -104,6 +104,11 @@ PER_WHEEL = (
     "second_rail_contact_m",
     "second_contact_angle_rad",
     "second_rolling_radius_m",
+    "second_contact_y_m",
+    "second_contact_z_m",
+    "second_hertz_constant_n_per_m1_5",
+    "second_semi_axis_rolling_m",
+    "second_semi_axis_lateral_m",
 )
 
 
@@ -296,18 +301,25 @@ class Wheelset:
         out = {"axle_height_m": -gap}
         point = self._point(side, y_w, phi, s_c)
         out.update(point)
+        curvatures = self._curvatures(side, s_c, point)
+        out.update(
+            wheel_curvature_lateral_per_m=curvatures[1],
+            rail_curvature_lateral_per_m=curvatures[2],
+            wheel_curvature_rolling_per_m=curvatures[0],
+        )
+        out.update(self._hertz(curvatures[0], curvatures[1] + curvatures[2]))
+        out.update(self._second(side, y_w, phi, gap, s_c, gaps))
+        return out
+
+    @staticmethod
+    def _curvatures(side: _Side, s_c: float, point: dict) -> tuple[float, float, float]:
+        """The wheel's rolling curvature and the wheel's and rail's lateral convexities at the
+        contact ``point`` (wheel parameter ``s_c``)."""
         wheel_slope = float(side.wheel.spline(s_c, 1))
         k_roll = math.cos(math.atan(wheel_slope)) / point["rolling_radius_m"]
         k_wheel = float(side.wheel.convexity(s_c))
         k_rail = float(side.rail.convexity(point["rail_contact_m"]))
-        out.update(
-            wheel_curvature_lateral_per_m=k_wheel,
-            rail_curvature_lateral_per_m=k_rail,
-            wheel_curvature_rolling_per_m=k_roll,
-        )
-        out.update(self._hertz(k_roll, k_wheel + k_rail))
-        out.update(self._second(side, y_w, phi, gap, s_c, gaps))
-        return out
+        return k_roll, k_wheel, k_rail
 
     def _hertz(self, k_roll: float, k_lateral: float) -> dict:
         nan = {
@@ -336,6 +348,11 @@ class Wheelset:
             "second_rail_contact_m": math.nan,
             "second_contact_angle_rad": math.nan,
             "second_rolling_radius_m": math.nan,
+            "second_contact_y_m": math.nan,
+            "second_contact_z_m": math.nan,
+            "second_hertz_constant_n_per_m1_5": math.nan,
+            "second_semi_axis_rolling_m": math.nan,
+            "second_semi_axis_lateral_m": math.nan,
         }
         s = side.wheel_samples
         g = gaps
@@ -358,7 +375,11 @@ class Wheelset:
             second_rail_contact_m=point["rail_contact_m"],
             second_contact_angle_rad=point["contact_angle_rad"],
             second_rolling_radius_m=point["rolling_radius_m"],
+            second_contact_y_m=point["contact_y_m"],
+            second_contact_z_m=point["contact_z_m"],
         )
+        k_roll, k_wheel, k_rail = self._curvatures(side, s2, point)
+        out.update({f"second_{k}": v for k, v in self._hertz(k_roll, k_wheel + k_rail).items()})
         return out
 
 
@@ -577,4 +598,47 @@ def kernel_geometry_spec(
                 "reference_radius_m": reference_radius,
             }
         )
+        second = _second_spec(col, height - height[centre], sign, y)
+        if second is not None:
+            out[-1]["second"] = second
     return out
+
+
+def _second_spec(col: dict, lift: np.ndarray, sign: float, y: np.ndarray) -> Optional[dict]:
+    """The kernel's second contact of one wheel (docs/wheel-rail-geometry.md, "In the dynamic
+    model", two-point contact), row by row with its first: NaN in the rows without one; None
+    where no row has one. Its lift is the first's minus its vertical gap, so its approach is the
+    first's minus that gap; a conformal second contact takes the Hertz values of the nearest
+    second contact that has them."""
+    gap = col["second_gap_m"]
+    present = np.isfinite(gap)
+    if not present.any():
+        return None
+    hertz_keys = ("hertz_constant_n_per_m1_5", "semi_axis_rolling_m", "semi_axis_lateral_m")
+    if not np.isfinite(col[f"second_{hertz_keys[0]}"][present]).any():
+        return None  # every second contact conformal: none the kernel can take
+
+    def only(values: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(np.where(present, values, np.nan))
+
+    def hertz(key: str) -> np.ndarray:
+        values = np.asarray(col[f"second_{key}"], float)
+        filled = values.copy()
+        filled[present] = _filled(values[present])
+        return only(filled)
+
+    wheel = col["second_wheel_contact_m"]
+    moved = np.abs(np.diff(wheel))
+    jumps = np.flatnonzero(
+        present[:-1] & present[1:] & (moved > JUMP_STEP_M + JUMP_RATE * np.diff(y))
+    )
+    return {
+        "rail_lateral_m": only(sign * col["second_rail_contact_m"]),
+        "height_m": only(col["second_contact_z_m"]),
+        "wheel_lateral_m": only(sign * wheel),
+        "rolling_radius_m": only(col["second_rolling_radius_m"]),
+        "contact_angle_rad": only(col["second_contact_angle_rad"]),
+        "lift_m": only(lift - gap),
+        **{key: hertz(key) for key in hertz_keys},
+        "jumps": [int(i) for i in jumps],
+    }
