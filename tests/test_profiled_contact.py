@@ -85,11 +85,16 @@ def test_the_normal_force_acts_along_the_contact_normal(s1002):
     for lateral in (-3e-3, 0.0, 2e-3, 5.5e-3, 7e-3):
         c = core.contact(0.0, _state_at(core, model, lateral, 1e-4))
         for w, side in ((0, 1.0), (1, -1.0)):
-            angle = c.contact_angle_rad[w]
+            angle, angle2 = c.contact_angle_rad[w], c.second_contact_angle_rad[w]
             n, q, y = c.normal_force_n[w], c.track_vertical_force_n[w], c.track_lateral_force_n[w]
-            # Q = N cos(delta), Y = -side N sin(delta): round-off of one product
-            assert q == pytest.approx(n * math.cos(angle), rel=1e-14)
-            assert y == pytest.approx(-side * n * math.sin(angle), rel=1e-14, abs=1e-9)
+            n2 = c.second_normal_force_n[w]  # 0 with no second contact or its gap open
+            if np.isnan(angle2):
+                angle2 = 0.0
+            # Q = sum N_i cos(delta_i), Y = -side sum N_i sin(delta_i), each patch along its own
+            # normal: round-off of a product and a sum
+            assert q == pytest.approx(n * math.cos(angle) + n2 * math.cos(angle2), rel=1e-14)
+            lateral = -side * (n * math.sin(angle) + n2 * math.sin(angle2))
+            assert y == pytest.approx(lateral, rel=1e-14, abs=1e-9)
             # the contact angle is the table's at the wheel's place (rows 0.1 mm apart or
             # closer; a jump's nearer row): within the table's own values there
             table = tables[w]
@@ -131,6 +136,52 @@ def test_the_flange_pushes_back_steeply(s1002):
     stiff_tread = (tread[1] - tread[0]) / 0.5e-3
     stiff_flange = (flange[1] - flange[0]) / 0.05e-3
     assert stiff_flange > 10.0 * abs(stiff_tread)
+
+
+def _jump(table: dict) -> float:
+    """The lateral place of the left wheel's jump from its tread to its flange root (the jump
+    interval's middle, between 4 and 6 mm)."""
+    y = table["lateral_m"]
+    jumps = [j for j in table["jumps"] if 4e-3 < y[j] < 6e-3]
+    assert len(jumps) == 1
+    return 0.5 * (y[jumps[0]] + y[jumps[0] + 1])
+
+
+def test_on_s1002_the_total_force_is_continuous_across_the_contact_jump(s1002):
+    model, core = s1002
+    table = model.contact_geometry[0]
+    assert "second" in table
+    place = _jump(table)
+    names = model.vehicle.coordinates
+    v0 = core.n_dof - model.vehicle.n
+
+    def at(lateral_on_rail: float, spec_core):
+        # the left wheel at `lateral_on_rail` relative to its rail head: the wheelset's y less
+        # the roll's part R phi (zero roll here), pressed 0.1 mm below its lift
+        y = np.zeros(2 * spec_core.n_dof)
+        y[v0 + names.index("wheelset_lateral")] = lateral_on_rail
+        lift = np.interp(lateral_on_rail, table["lateral_m"], table["lift_m"])
+        y[v0 + names.index("wheelset_bounce")] = lift - 1e-4
+        return spec_core.contact(0.0, y)
+
+    before, after = at(place - 2e-8, core), at(place + 2e-8, core)
+    assert before.contact_angle_rad[0] < 0.2 < after.contact_angle_rad[0]  # tread, flange
+    # both sides are in two-point contact: the patches swap roles, the totals stay (the
+    # bracketing rows' second gap is below 0.01 um against an approach of 0.1 mm, and the
+    # lift changes by as little over the 0.1 um bracket)
+    for key in ("track_vertical_force_n", "track_lateral_force_n"):
+        a, b = getattr(before, key)[0], getattr(after, key)[0]
+        assert abs(b - a) < 1e-3 * abs(a), key
+    assert before.second_normal_force_n[0] > 0.0 and after.second_normal_force_n[0] > 0.0
+    # without the second contact the total jumps (the test can fail)
+    spec = model.kernel_spec()
+    spec["contact_geometry"] = [
+        {k: v for k, v in t.items() if k != "second"} for t in spec["contact_geometry"]
+    ]
+    single = _core.Simulation(spec)
+    a = at(place - 2e-8, single).track_lateral_force_n[0]
+    b = at(place + 2e-8, single).track_lateral_force_n[0]
+    assert abs(b - a) > 0.3 * abs(a)
 
 
 def test_a_flat_table_is_the_cylindrical_wheel(tmp_path):

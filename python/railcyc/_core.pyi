@@ -94,6 +94,19 @@ class GeometrySpec(TypedDict):
     jumps: list[int]
     reference_force_n: float
     reference_radius_m: float
+    second: NotRequired[SecondSpec]
+
+class SecondSpec(TypedDict):
+    rail_lateral_m: NDArray[np.float64]
+    height_m: NDArray[np.float64]
+    wheel_lateral_m: NDArray[np.float64]
+    rolling_radius_m: NDArray[np.float64]
+    contact_angle_rad: NDArray[np.float64]
+    lift_m: NDArray[np.float64]
+    hertz_constant_n_per_m1_5: NDArray[np.float64]
+    semi_axis_rolling_m: NDArray[np.float64]
+    semi_axis_lateral_m: NDArray[np.float64]
+    jumps: list[int]
 
 class ProfileSpec(TypedDict):
     period_m: float
@@ -206,6 +219,12 @@ class ContactStates:
     def lateral_position_m(self) -> NDArray[np.float64]: ...
     @property
     def wear_number_n(self) -> NDArray[np.float64]: ...
+    @property
+    def second_normal_force_n(self) -> NDArray[np.float64]: ...
+    @property
+    def second_contact_on_rail_m(self) -> NDArray[np.float64]: ...
+    @property
+    def second_contact_angle_rad(self) -> NDArray[np.float64]: ...
 
 @final
 class CyclicBasis:

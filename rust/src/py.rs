@@ -324,6 +324,17 @@ fn check_spec_keys(spec: &Bound<'_, PyAny>) -> PyResult<()> {
     ] {
         check_item_keys(spec, "spec", key, keys)?;
     }
+    // each wheel's second contact
+    if let Ok(dict) = spec.cast::<PyDict>() {
+        if let Some(item) = dict.get_item("contact_geometry")? {
+            if let Ok(list) = item.cast::<PyList>() {
+                for (i, entry) in list.iter().enumerate() {
+                    let path = format!("spec['contact_geometry'][{i}]");
+                    check_item_keys(&entry, &path, "second", SecondSpec::KEYS)?;
+                }
+            }
+        }
+    }
     Ok(())
 }
 
@@ -340,6 +351,7 @@ fn spec_keys() -> Vec<(&'static str, Vec<&'static str>)> {
         ("ContactSpec", ContactSpec::KEYS.to_vec()),
         ("ProfileSpec", ProfileSpec::KEYS.to_vec()),
         ("GeometrySpec", GeometrySpec::KEYS.to_vec()),
+        ("SecondSpec", SecondSpec::KEYS.to_vec()),
         ("ProbeSpec", ProbeSpec::KEYS.to_vec()),
         ("ResidualSpec", ResidualSpec::KEYS.to_vec()),
     ]
@@ -596,30 +608,58 @@ spec! {
         jumps: Vec<usize>,
         reference_force_n: f64,
         reference_radius_m: f64,
+        /// The second contact, NaN in rows without one; absent: none anywhere.
+        #[pyo3(default)]
+        second: Option<SecondSpec<'py>>,
     }
+}
+
+spec! {
+    /// A wheel's second contact, row by row with its first (`GeometrySpec::second`).
+    struct SecondSpec<'py> {
+        rail_lateral_m: PyReadonlyArray1<'py, f64>,
+        height_m: PyReadonlyArray1<'py, f64>,
+        wheel_lateral_m: PyReadonlyArray1<'py, f64>,
+        rolling_radius_m: PyReadonlyArray1<'py, f64>,
+        contact_angle_rad: PyReadonlyArray1<'py, f64>,
+        lift_m: PyReadonlyArray1<'py, f64>,
+        hertz_constant_n_per_m1_5: PyReadonlyArray1<'py, f64>,
+        semi_axis_rolling_m: PyReadonlyArray1<'py, f64>,
+        semi_axis_lateral_m: PyReadonlyArray1<'py, f64>,
+        jumps: Vec<usize>,
+    }
+}
+
+/// The columns of a wheel's table, or of its second contact's (`lateral`: its rows' lateral
+/// positions, read apart), from the spec `$s` named under `$name`, `$n` rows.
+macro_rules! geometry_columns {
+    ($s:expr, $name:expr, $n:expr, $lateral:expr) => {{
+        let col = |key: &str, a: &PyReadonlyArray1<f64>| vector(&format!("{}.{key}", $name), a, $n);
+        GeometryColumns {
+            lateral_m: $lateral,
+            rail_lateral_m: col("rail_lateral_m", &$s.rail_lateral_m)?,
+            height_m: col("height_m", &$s.height_m)?,
+            wheel_lateral_m: col("wheel_lateral_m", &$s.wheel_lateral_m)?,
+            rolling_radius_m: col("rolling_radius_m", &$s.rolling_radius_m)?,
+            contact_angle_rad: col("contact_angle_rad", &$s.contact_angle_rad)?,
+            lift_m: col("lift_m", &$s.lift_m)?,
+            hertz_constant_n_per_m1_5: col(
+                "hertz_constant_n_per_m1_5",
+                &$s.hertz_constant_n_per_m1_5,
+            )?,
+            semi_axis_rolling_m: col("semi_axis_rolling_m", &$s.semi_axis_rolling_m)?,
+            semi_axis_lateral_m: col("semi_axis_lateral_m", &$s.semi_axis_lateral_m)?,
+        }
+    }};
 }
 
 impl GeometrySpec<'_> {
     fn build(&self, w: usize, poisson_ratio: f64) -> PyResult<WheelGeometry> {
         let name = format!("contact_geometry[{w}]");
         let n = (self.lateral_m.len(), "n_rows");
-        let col = |key: &str, a: &PyReadonlyArray1<f64>| vector(&format!("{name}.{key}"), a, n);
-        let columns = GeometryColumns {
-            lateral_m: col("lateral_m", &self.lateral_m)?,
-            rail_lateral_m: col("rail_lateral_m", &self.rail_lateral_m)?,
-            height_m: col("height_m", &self.height_m)?,
-            wheel_lateral_m: col("wheel_lateral_m", &self.wheel_lateral_m)?,
-            rolling_radius_m: col("rolling_radius_m", &self.rolling_radius_m)?,
-            contact_angle_rad: col("contact_angle_rad", &self.contact_angle_rad)?,
-            lift_m: col("lift_m", &self.lift_m)?,
-            hertz_constant_n_per_m1_5: col(
-                "hertz_constant_n_per_m1_5",
-                &self.hertz_constant_n_per_m1_5,
-            )?,
-            semi_axis_rolling_m: col("semi_axis_rolling_m", &self.semi_axis_rolling_m)?,
-            semi_axis_lateral_m: col("semi_axis_lateral_m", &self.semi_axis_lateral_m)?,
-        };
-        Ok(WheelGeometry::new(
+        let lateral = vector(&format!("{name}.lateral_m"), &self.lateral_m, n)?;
+        let columns = geometry_columns!(self, name, n, lateral);
+        let geometry = WheelGeometry::new(
             &name,
             self.side,
             columns,
@@ -627,7 +667,13 @@ impl GeometrySpec<'_> {
             self.reference_force_n,
             self.reference_radius_m,
             poisson_ratio,
-        )?)
+        )?;
+        let Some(s) = &self.second else {
+            return Ok(geometry);
+        };
+        let name = format!("{name}.second");
+        let columns = geometry_columns!(s, name, n, vec![]);
+        Ok(geometry.with_second(&name, columns, &s.jumps)?)
     }
 }
 
@@ -1336,4 +1382,7 @@ contact_states! {
     track_vertical_force_n => |c| c.geometry.map_or(f64::NAN, |g| g.vertical_force_n),
     lateral_position_m => |c| c.geometry.map_or(f64::NAN, |g| g.lateral_m),
     wear_number_n => |c| c.geometry.map_or(f64::NAN, |g| g.wear_number_n),
+    second_normal_force_n => |c| c.geometry.map_or(f64::NAN, |g| g.second.map_or(0.0, |s| s.normal_force_n)),
+    second_contact_on_rail_m => |c| c.geometry.and_then(|g| g.second).map_or(f64::NAN, |s| s.rail_lateral_m),
+    second_contact_angle_rad => |c| c.geometry.and_then(|g| g.second).map_or(f64::NAN, |s| s.contact_angle_rad),
 }

@@ -47,6 +47,9 @@ GEOMETRY_CHANNELS = (
     "track_lateral_force_n",
     "track_vertical_force_n",
     "wear_number_n",
+    "second_normal_force_n",
+    "second_contact_on_rail_m",
+    "second_contact_angle_rad",
 )
 #: Records every run keeps per wheel, in the kernel's order (docs/case-format.md channel names).
 WHEEL_CHANNELS = tuple(c for c in _KERNEL_WHEEL_CHANNELS if c not in GEOMETRY_CHANNELS)

@@ -5,12 +5,18 @@
 //! interval that holds a jump of the contact point the nearer row is taken, so a jump stays a
 //! jump.
 //!
+//! Where the profiles give a second contact (a flange while the tread still touches, or the
+//! tread while the flange does), a second table holds it, row by row with the first: its own
+//! point, angle, rolling radius and Hertz law, and a lift that is the first's minus the second
+//! contact's vertical gap (its approach is the first's minus that gap). A row without a second
+//! contact has NaN there.
+//!
 //! Frames are the track's: x along the rail, y to the left, z up. `side` is +1 for a wheel
 //! whose field side is +y (the left wheel) and -1 for the right one. The contact angle delta is
 //! positive where the rail's surface rises toward the field side, so the normal on the wheel
 //! (from the rail into the wheel) is n = (0, -side sin delta, cos delta).
 
-use crate::contact::hertz::HertzLaw;
+use crate::contact::hertz::{ForceLaw, HertzLaw};
 use crate::contact::kalker::kalker_coefficients;
 use crate::error::{KernelError, KernelResult};
 use crate::track::pad::Point6;
@@ -37,6 +43,13 @@ pub struct GeometryColumns {
     /// The semi-axes (rolling a, lateral b) at `reference_force_n` (m).
     pub semi_axis_rolling_m: Vec<f64>,
     pub semi_axis_lateral_m: Vec<f64>,
+}
+
+/// One row, or a point between two, of the table, read by `WheelGeometry::place`.
+#[derive(Clone, Copy, Debug)]
+enum Place {
+    Row(usize),
+    Between(usize, f64),
 }
 
 /// One row, or a point between two.
@@ -157,6 +170,68 @@ impl ContactPoint {
     }
 }
 
+/// The vertical law of a wheel with one or two patches, over the first patch's vertical
+/// approach d: Q(d) = Q_1(d) + Q_2(d - g), the second patch's approach smaller by g (its gap
+/// over the first's, both measured vertically; `crate::contact::hertz::ForceLaw`).
+#[derive(Clone, Copy, Debug)]
+pub struct WheelLaw {
+    pub first: HertzLaw,
+    /// The second patch's vertical law and g.
+    pub second: Option<(HertzLaw, f64)>,
+}
+
+impl From<HertzLaw> for WheelLaw {
+    fn from(first: HertzLaw) -> Self {
+        WheelLaw {
+            first,
+            second: None,
+        }
+    }
+}
+
+impl WheelLaw {
+    /// The first patch's approach d at which the wheel carries the vertical force `q`
+    /// (Q(d) = q), by Newton's method from the right of the root (where each patch alone would
+    /// carry q): Q is convex and increasing there, so the iterates fall monotonically onto it.
+    /// q <= 0: -infinity (neither patch touches).
+    pub fn approach_m(&self, q: f64) -> f64 {
+        let inverse = |law: &HertzLaw| (q / law.hertz_constant_n_per_m1_5()).powf(2.0 / 3.0);
+        if q <= 0.0 {
+            return f64::NEG_INFINITY;
+        }
+        let mut d = inverse(&self.first);
+        if let Some((law, gap)) = &self.second {
+            d = d.max(gap + inverse(law));
+        }
+        for _ in 0..100 {
+            let step = (self.force_n(d) - q) / self.stiffness_n_per_m(d);
+            d -= step;
+            if step.is_nan() || step.abs() <= 4.0 * f64::EPSILON * d.abs() {
+                break;
+            }
+        }
+        d
+    }
+}
+
+impl ForceLaw for WheelLaw {
+    #[inline]
+    fn force_n(&self, d: f64) -> f64 {
+        match &self.second {
+            None => self.first.force_n(d),
+            Some((law, gap)) => self.first.force_n(d) + law.force_n(d - gap),
+        }
+    }
+
+    #[inline]
+    fn stiffness_n_per_m(&self, d: f64) -> f64 {
+        match &self.second {
+            None => self.first.stiffness_n_per_m(d),
+            Some((law, gap)) => self.first.stiffness_n_per_m(d) + law.stiffness_n_per_m(d - gap),
+        }
+    }
+}
+
 /// The table of one wheel.
 #[derive(Clone, Debug)]
 pub struct WheelGeometry {
@@ -164,11 +239,52 @@ pub struct WheelGeometry {
     rows: Vec<Row>,
     /// Per interval between rows i and i + 1: whether the contact point jumps in it.
     jump_after: Vec<bool>,
+    /// The second contact of each row (None: the row has none) and, per interval, whether it
+    /// is read by the nearer row: where either contact jumps or one row lacks it.
+    second: Vec<Option<Row>>,
+    second_nearer: Vec<bool>,
     side: f64,
     /// The rolling radius at which the wheelset's rolling rate moves the wheel's material at
     /// the speed of travel (with no traction): the creepages measure the rolling radius from
     /// it (m).
     reference_radius_m: f64,
+    cbrt_reference_force: f64,
+    poisson_ratio: f64,
+}
+
+/// Every column of `named` has `n` rows, or an error naming the first that has not.
+fn check_lengths(name: &str, n: usize, named: &[(&str, &Vec<f64>)]) -> KernelResult<()> {
+    for (key, v) in named {
+        if v.len() != n {
+            return Err(KernelError::Shape {
+                name: format!("{name} {key}"),
+                got: v.len().to_string(),
+                expected: format!("{n} (one per row of lateral_m)"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Row i of `c`, its Kalker coefficients computed, its semi-axes per cube root of the force.
+fn make_row(c: &GeometryColumns, i: usize, cbrt_ref: f64, poisson_ratio: f64) -> KernelResult<Row> {
+    let (a, b) = (c.semi_axis_rolling_m[i], c.semi_axis_lateral_m[i]);
+    // Kalker's coefficients depend on a / b alone; beyond his table's 0.1 to 10 (a
+    // flange's narrow patch, a near-conformal wide one) those of its end
+    let ratio = (a / b).clamp(KALKER_RATIO.0, KALKER_RATIO.1);
+    let kalker = kalker_coefficients(ratio * b, b, poisson_ratio)?;
+    Ok(Row {
+        rail_lateral_m: c.rail_lateral_m[i],
+        height_m: c.height_m[i],
+        wheel_lateral_m: c.wheel_lateral_m[i],
+        rolling_radius_m: c.rolling_radius_m[i],
+        contact_angle_rad: c.contact_angle_rad[i],
+        lift_m: c.lift_m[i],
+        hertz_constant: c.hertz_constant_n_per_m1_5[i],
+        rolling_per_cbrt_force: a / cbrt_ref,
+        lateral_per_cbrt_force: b / cbrt_ref,
+        kalker,
+    })
 }
 
 impl WheelGeometry {
@@ -226,14 +342,8 @@ impl WheelGeometry {
             ("semi_axis_rolling_m", &c.semi_axis_rolling_m),
             ("semi_axis_lateral_m", &c.semi_axis_lateral_m),
         ];
+        check_lengths(name, n, &named)?;
         for (key, v) in named {
-            if v.len() != n {
-                return Err(KernelError::Shape {
-                    name: format!("{name} {key}"),
-                    got: v.len().to_string(),
-                    expected: format!("{n} (one per row of lateral_m)"),
-                });
-            }
             if let Some(x) = v.iter().find(|x| !x.is_finite()) {
                 return Err(KernelError::invalid(
                     &format!("{name} {key}"),
@@ -282,33 +392,100 @@ impl WheelGeometry {
             jump_after[i] = true;
         }
         let cbrt_ref = reference_force_n.cbrt();
-        let mut rows = Vec::with_capacity(n);
-        for i in 0..n {
-            let (a, b) = (c.semi_axis_rolling_m[i], c.semi_axis_lateral_m[i]);
-            // Kalker's coefficients depend on a / b alone; beyond his table's 0.1 to 10 (a
-            // flange's narrow patch, a near-conformal wide one) those of its end
-            let ratio = (a / b).clamp(KALKER_RATIO.0, KALKER_RATIO.1);
-            let kalker = kalker_coefficients(ratio * b, b, poisson_ratio)?;
-            rows.push(Row {
-                rail_lateral_m: c.rail_lateral_m[i],
-                height_m: c.height_m[i],
-                wheel_lateral_m: c.wheel_lateral_m[i],
-                rolling_radius_m: c.rolling_radius_m[i],
-                contact_angle_rad: c.contact_angle_rad[i],
-                lift_m: c.lift_m[i],
-                hertz_constant: c.hertz_constant_n_per_m1_5[i],
-                rolling_per_cbrt_force: a / cbrt_ref,
-                lateral_per_cbrt_force: b / cbrt_ref,
-                kalker,
-            });
-        }
+        let rows = (0..n)
+            .map(|i| make_row(&c, i, cbrt_ref, poisson_ratio))
+            .collect::<KernelResult<Vec<Row>>>()?;
         Ok(WheelGeometry {
             lateral_m: c.lateral_m,
             rows,
+            second: vec![],
+            second_nearer: jump_after.clone(),
             jump_after,
             side,
             reference_radius_m,
+            cbrt_reference_force: cbrt_ref,
+            poisson_ratio,
         })
+    }
+
+    /// The table with a second contact: `columns` row by row with the first's (its
+    /// `lateral_m` unused), NaN in every column of a row without one; `jumps` the intervals
+    /// across which the second point jumps.
+    pub fn with_second(
+        mut self,
+        name: &str,
+        columns: GeometryColumns,
+        jumps: &[usize],
+    ) -> KernelResult<Self> {
+        let c = columns;
+        let n = self.lateral_m.len();
+        let named: [(&str, &Vec<f64>); 9] = [
+            ("second_rail_lateral_m", &c.rail_lateral_m),
+            ("second_height_m", &c.height_m),
+            ("second_wheel_lateral_m", &c.wheel_lateral_m),
+            ("second_rolling_radius_m", &c.rolling_radius_m),
+            ("second_contact_angle_rad", &c.contact_angle_rad),
+            ("second_lift_m", &c.lift_m),
+            (
+                "second_hertz_constant_n_per_m1_5",
+                &c.hertz_constant_n_per_m1_5,
+            ),
+            ("second_semi_axis_rolling_m", &c.semi_axis_rolling_m),
+            ("second_semi_axis_lateral_m", &c.semi_axis_lateral_m),
+        ];
+        check_lengths(name, n, &named)?;
+        let mut second = Vec::with_capacity(n);
+        for i in 0..n {
+            if c.lift_m[i].is_nan() {
+                second.push(None);
+                continue;
+            }
+            for (key, v) in named {
+                let x = v[i];
+                let positive = matches!(
+                    key,
+                    "second_rolling_radius_m"
+                        | "second_hertz_constant_n_per_m1_5"
+                        | "second_semi_axis_rolling_m"
+                        | "second_semi_axis_lateral_m"
+                );
+                let angle = key == "second_contact_angle_rad";
+                if !x.is_finite()
+                    || (positive && x <= 0.0)
+                    || (angle && x.abs() >= 0.5 * std::f64::consts::PI)
+                {
+                    return Err(KernelError::invalid(
+                        &format!("{name} {key}[{i}]"),
+                        x,
+                        "a finite number (> 0 for radii, Hertz constants and semi-axes, within \
+                         (-pi/2, pi/2) for angles) where second_lift_m is not NaN",
+                    ));
+                }
+            }
+            second.push(Some(make_row(
+                &c,
+                i,
+                self.cbrt_reference_force,
+                self.poisson_ratio,
+            )?));
+        }
+        for &i in jumps {
+            if i + 1 >= n {
+                return Err(KernelError::invalid(
+                    &format!("{name} second_jumps"),
+                    i,
+                    &format!("an interval index below {}", n - 1),
+                ));
+            }
+            self.second_nearer[i] = true;
+        }
+        for i in 0..n - 1 {
+            if second[i].is_none() || second[i + 1].is_none() {
+                self.second_nearer[i] = true;
+            }
+        }
+        self.second = second;
+        Ok(self)
     }
 
     pub fn reference_radius_m(&self) -> f64 {
@@ -320,33 +497,49 @@ impl WheelGeometry {
         (self.lateral_m[0], self.lateral_m[self.lateral_m.len() - 1])
     }
 
-    /// The row (or point between two rows) at lateral position y; beyond the table's ends its
-    /// end rows (a record refuses a wheel out there, `System::outside_geometry`).
-    fn row(&self, y: f64) -> Row {
+    /// Where lateral position y lies in the table: on a row, or between rows i and i + 1 at
+    /// fraction f; across an interval marked in `nearer` its nearer row. Beyond the table's
+    /// ends its end rows (a record refuses a wheel out there, `System::outside_geometry`).
+    fn place(&self, y: f64, nearer: &[bool]) -> Place {
         let x = &self.lateral_m;
         let n = x.len();
         // the interval i with x[i] <= y < x[i + 1]
         let i = x.partition_point(|&v| v <= y).clamp(1, n - 1) - 1;
         let (lo, hi) = (x[i], x[i + 1]);
         if y <= lo {
-            return self.rows[i];
+            return Place::Row(i);
         }
         if y >= hi {
-            return self.rows[i + 1];
+            return Place::Row(i + 1);
         }
-        if self.jump_after[i] {
-            return if y < 0.5 * (lo + hi) {
-                self.rows[i]
-            } else {
-                self.rows[i + 1]
-            };
+        if nearer[i] {
+            return Place::Row(if y < 0.5 * (lo + hi) { i } else { i + 1 });
         }
-        self.rows[i].lerp(&self.rows[i + 1], (y - lo) / (hi - lo))
+        Place::Between(i, (y - lo) / (hi - lo))
     }
 
-    /// The contact at lateral position y of the wheel relative to its rail head.
+    /// The first contact at lateral position y of the wheel relative to its rail head.
     pub fn at(&self, y: f64) -> ContactPoint {
-        let r = self.row(y);
+        let r = match self.place(y, &self.jump_after) {
+            Place::Row(i) => self.rows[i],
+            Place::Between(i, f) => self.rows[i].lerp(&self.rows[i + 1], f),
+        };
+        self.point(&r)
+    }
+
+    /// The second contact at lateral position y, None where the table has none there.
+    pub fn second_at(&self, y: f64) -> Option<ContactPoint> {
+        if self.second.is_empty() {
+            return None;
+        }
+        let r = match self.place(y, &self.second_nearer) {
+            Place::Row(i) => self.second[i]?,
+            Place::Between(i, f) => self.second[i]?.lerp(&self.second[i + 1]?, f),
+        };
+        Some(self.point(&r))
+    }
+
+    fn point(&self, r: &Row) -> ContactPoint {
         let (sin, cos) = r.contact_angle_rad.sin_cos();
         let normal_law = HertzLaw::from_parts(
             r.hertz_constant,
@@ -506,6 +699,82 @@ mod tests {
             assert!((x - y).abs() <= 1e-14 * y, "{x} vs {y}");
         }
         assert!(kalker_coefficients(6e-3, 3e-4, 0.3).is_err());
+    }
+
+    /// The cone's table with a second contact at rows 1 to 4 (none at rows 0 and 5), its gap
+    /// 1e-5 m plus 1e-3 y, at 1.1 rad.
+    fn with_second() -> WheelGeometry {
+        let mut c = cone(&YS);
+        c.lift_m = YS.iter().map(|y| 0.05 * y - (1e-5 + 1e-3 * y)).collect();
+        c.contact_angle_rad = vec![1.1; YS.len()];
+        c.semi_axis_lateral_m = vec![1e-3; YS.len()];
+        for v in [&mut c.lift_m, &mut c.contact_angle_rad] {
+            v[0] = f64::NAN;
+            v[5] = f64::NAN;
+        }
+        table().with_second("w", c, &[]).unwrap()
+    }
+
+    #[test]
+    fn the_second_contact_is_read_where_both_rows_have_it_and_its_lift_is_the_gaps() {
+        let g = with_second();
+        // no second contact at or next to a row without one: the nearer row's
+        assert!(g.second_at(-0.01).is_none() && g.second_at(-0.0076).is_none());
+        assert!(g.second_at(0.0099).is_none());
+        let p = g.second_at(-0.0074).unwrap();
+        assert_eq!(p.contact_angle_rad, 1.1);
+        // between rows 1 and 2 (linear lift): the first's lift less the gap, to one lerp
+        for y in [-0.003, 0.002, 0.004] {
+            let gap = g.at(y).lift_m - g.second_at(y).unwrap().lift_m;
+            assert!((gap - (1e-5 + 1e-3 * y)).abs() < 1e-17, "{y}");
+        }
+        // the first contact's jump (row 2 to 3) is a jump of the second too
+        let (lo, hi) = (g.second_at(-0.5e-7).unwrap(), g.second_at(0.5e-7).unwrap());
+        assert_eq!((lo.rail_lateral_m, hi.rail_lateral_m), (0.0, 0.01));
+        // a table without the second contact has none anywhere
+        assert!(table().second_at(0.0).is_none());
+    }
+
+    #[test]
+    fn the_wheels_law_is_both_patches_and_its_inverse_recovers_the_approach() {
+        let tread = HertzLaw::from_parts(8e10, 1e-4, 1e-4);
+        let flange = HertzLaw::from_parts(5e10, 1e-4, 1e-4);
+        let gap = 2e-5;
+        let law = WheelLaw {
+            first: tread,
+            second: Some((flange, gap)),
+        };
+        // open gap: the first alone, bit for bit; the inverse is the first's
+        let d = 1.5e-5;
+        assert_eq!(law.force_n(d), tread.force_n(d));
+        assert_eq!(WheelLaw::from(tread).force_n(d), tread.force_n(d));
+        for d in [1.0e-5, 2.0e-5, 2.0000001e-5, 8e-5, 3e-4] {
+            let q = tread.force_n(d) + flange.force_n(d - gap);
+            assert_eq!(law.force_n(d), q);
+            // Newton on the convex law from the right: round-off of the root
+            assert!((law.approach_m(q) - d).abs() <= 1e-14 * d, "{d}");
+            // the slope is the sum of both patches'
+            let k = tread.stiffness_n_per_m(d) + flange.stiffness_n_per_m(d - gap);
+            assert_eq!(law.stiffness_n_per_m(d), k);
+        }
+        assert_eq!(law.approach_m(0.0), f64::NEG_INFINITY);
+    }
+
+    #[test]
+    fn bad_second_contacts_are_refused_by_name() {
+        let mut c = cone(&YS);
+        c.hertz_constant_n_per_m1_5[2] = -1.0;
+        let err = table().with_second("w", c, &[]).unwrap_err().to_string();
+        assert!(err.contains("second_hertz_constant_n_per_m1_5[2]"), "{err}");
+        let mut c = cone(&YS);
+        c.height_m.pop();
+        let err = table().with_second("w", c, &[]).unwrap_err().to_string();
+        assert!(err.contains("second_height_m"), "{err}");
+        let err = table()
+            .with_second("w", cone(&YS), &[5])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("second_jumps"), "{err}");
     }
 
     #[test]

@@ -13,6 +13,25 @@
 use crate::error::{KernelError, KernelResult};
 use std::f64::consts::PI;
 
+/// A normal law N(delta) with its slope, which the implicit law with R solves
+/// (`crate::track::residual::solve_normal_forces`).
+pub trait ForceLaw {
+    fn force_n(&self, penetration_m: f64) -> f64;
+    fn stiffness_n_per_m(&self, penetration_m: f64) -> f64;
+}
+
+impl ForceLaw for HertzLaw {
+    #[inline]
+    fn force_n(&self, penetration_m: f64) -> f64 {
+        HertzLaw::force_n(self, penetration_m)
+    }
+
+    #[inline]
+    fn stiffness_n_per_m(&self, penetration_m: f64) -> f64 {
+        HertzLaw::stiffness_n_per_m(self, penetration_m)
+    }
+}
+
 /// The Hertz contact of one wheel on the rail at one normal force.
 #[derive(Clone, Copy, Debug)]
 pub struct HertzContact {

@@ -5,7 +5,7 @@ use crate::contact::wear::WearGrid;
 use crate::error::{KernelError, KernelResult};
 use crate::integrate::rk4::Rk4;
 use crate::system::statics::StaticOutcome;
-use crate::system::{ContactState, GeometryState, Rhs, System, Workspace};
+use crate::system::{ContactState, GeometryState, Rhs, SecondPatch, System, Workspace};
 
 /// A displacement beyond this (m) at a wheel is a runaway: no track moves that far.
 pub const RUNAWAY_DISPLACEMENT_M: f64 = 0.05;
@@ -17,7 +17,7 @@ pub type WheelChannel = (&'static str, fn(&ContactState) -> f64);
 /// their layout and the Python side's channel names (`_core.wheel_channels`) come from. The
 /// last `GEOMETRY_CHANNELS` are the contact geometry's (0 without the profiles, where the
 /// Python side leaves them out).
-pub const WHEEL_CHANNELS: [WheelChannel; 14] = [
+pub const WHEEL_CHANNELS: [WheelChannel; 17] = [
     ("contact_position_m", |c| c.position_m),
     ("normal_force_n", |c| c.normal_force_n),
     ("longitudinal_force_n", |c| c.forces.longitudinal_n),
@@ -32,17 +32,25 @@ pub const WHEEL_CHANNELS: [WheelChannel; 14] = [
     ("track_lateral_force_n", |c| geometry(c).lateral_force_n),
     ("track_vertical_force_n", |c| geometry(c).vertical_force_n),
     ("wear_number_n", |c| geometry(c).wear_number_n),
+    ("second_normal_force_n", |c| second(c).normal_force_n),
+    ("second_contact_on_rail_m", |c| second(c).rail_lateral_m),
+    ("second_contact_angle_rad", |c| second(c).contact_angle_rad),
 ];
 
 /// The channels of `WHEEL_CHANNELS` that only the contact geometry of the profiles fills.
-pub const GEOMETRY_CHANNELS: usize = 7;
+pub const GEOMETRY_CHANNELS: usize = 10;
 
 /// A contact state's geometry, zeros without the profiles.
 fn geometry(c: &ContactState) -> GeometryState {
     c.geometry.unwrap_or_default()
 }
 
-/// Records of one chunk: `time_s[i]` and `wheel[(i * n_wheels + w) * 14 + c]`.
+/// A contact state's second patch, zeros where it has none (docs/case-format.md, "Channels").
+fn second(c: &ContactState) -> SecondPatch {
+    geometry(c).second.unwrap_or_default()
+}
+
+/// Records of one chunk: `time_s[i]` and `wheel[(i * n_wheels + w) * 17 + c]`.
 #[derive(Clone, Debug, Default)]
 pub struct Records {
     pub time_s: Vec<f64>,

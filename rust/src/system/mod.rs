@@ -12,7 +12,7 @@
 //! `statics.rs` (their factorisation, the solves and Newton's method).
 
 use crate::contact::fastsim::{ElementSink, Fastsim, TangentialForces};
-use crate::contact::geometry::{ContactPoint, WheelGeometry};
+use crate::contact::geometry::{ContactPoint, WheelGeometry, WheelLaw};
 use crate::contact::hertz::HertzLaw;
 use crate::contact::kalker::kalker_coefficients;
 use crate::contact::profile::PeriodicProfile;
@@ -76,15 +76,32 @@ pub struct GeometryState {
     pub wheel_lateral_m: f64,
     pub contact_angle_rad: f64,
     pub rolling_radius_m: f64,
-    /// The contact force on the wheel along y (Y) and z (Q), N.
+    /// The contact force on the wheel along y (Y) and z (Q), N: both patches' in two-point
+    /// contact.
     pub lateral_force_n: f64,
     pub vertical_force_n: f64,
     /// The contact ellipse's semi-axes (rolling, lateral) and Kalker's coefficients.
     pub semi_axes_m: (f64, f64),
     pub coefficients: [f64; 3],
     /// The wear number T gamma: the creep forces' frictional work per metre rolled,
-    /// -(F_x xi_x + F_y xi_y + M_z phi) with the forces on the wheel (N = J/m).
+    /// -(F_x xi_x + F_y xi_y + M_z phi) with the forces on the wheel (N = J/m), summed over
+    /// both patches in two-point contact.
     pub wear_number_n: f64,
+    /// The second patch where the table has a second contact at the wheel's place (its force
+    /// 0 while its gap is open), None where it has none.
+    pub second: Option<SecondPatch>,
+}
+
+/// The second patch of a wheel in two-point contact (`GeometryState::second`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SecondPatch {
+    pub normal_force_n: f64,
+    pub rail_lateral_m: f64,
+    pub wheel_lateral_m: f64,
+    pub contact_angle_rad: f64,
+    pub rolling_radius_m: f64,
+    pub creepages: [f64; 3],
+    pub forces: TangentialForces,
 }
 
 /// Everything the contact of one wheel gives at one instant (forces on the wheel).
@@ -98,6 +115,19 @@ pub struct ContactState {
     pub wheel_displacement_m: f64,
     /// With the profiles' geometry: the contact on it (None without).
     pub geometry: Option<GeometryState>,
+}
+
+/// One patch of a wheel on the profiles (`System::profiled_patch`).
+struct ProfiledPatch {
+    normal_n: f64,
+    semi_axes_m: (f64, f64),
+    creepages: [f64; 3],
+    forces: TangentialForces,
+    /// The force on the wheel at the contact point (track frame).
+    at_contact: Point6,
+    on_wheel: Point6,
+    on_rail: Axis,
+    wear_number_n: f64,
 }
 
 /// A wheel's contact ellipse and creepages at one instant, as `System::contact_patch` gives it.
@@ -819,7 +849,9 @@ impl System {
     /// One wheel's contact on the profiles' geometry (docs/wheel-rail-geometry.md,
     /// "In the dynamic model"): the force and moment on the wheel at its reference point, the
     /// generalised force on the rail at the head, and the contact state. `given`: the
-    /// vertical force and the rail's vertical displacement solved with R.
+    /// vertical force (both patches') and the rail's vertical displacement solved with R. In
+    /// two-point contact each patch has its own normal force, creepages and FASTSIM, and acts
+    /// at its own point.
     #[allow(clippy::too_many_arguments)]
     fn profiled_contact<H: RailHead>(
         &self,
@@ -832,16 +864,116 @@ impl System {
         u_wheel: &Point6,
         given: Option<(f64, f64)>,
     ) -> (Point6, Axis, ContactState) {
-        let z_head = self.rails.head_above_axis_m;
-        let speed = self.speed_m_per_s;
         let (lateral, p) = self.contact_point(w, head, q, u_wheel);
-        let (vertical, u_rail_z) = match given {
-            Some(g) => g,
-            None => {
+        let second = self.contact.geometry[w].second_at(lateral);
+        let (vertical, u_rail_z, second_vertical) = match (given, &second) {
+            (Some(g), None) => (g.0, g.1, 0.0),
+            (None, None) => {
                 let (u_rail_z, approach) = self.profiled_approach(w, head, t, q, u_wheel, &p);
-                (p.vertical_law.force_n(approach), u_rail_z)
+                (p.vertical_law.force_n(approach), u_rail_z, 0.0)
+            }
+            (_, Some(p2)) => {
+                let (u_rail_z, approach) = self.profiled_approach(w, head, t, q, u_wheel, &p);
+                let (_, approach2) = self.profiled_approach(w, head, t, q, u_wheel, p2);
+                match given {
+                    None => (
+                        p.vertical_law.force_n(approach),
+                        u_rail_z,
+                        p2.vertical_law.force_n(approach2),
+                    ),
+                    // R moves the rail under both patches alike: the wheel's total vertical
+                    // force splits as its two laws give at the gap between them
+                    Some((total, u_rail_z)) => {
+                        let law = self.wheel_law(&p, Some((p2, approach - approach2)));
+                        let d = law.approach_m(total);
+                        let second = p2.vertical_law.force_n(d - (approach - approach2));
+                        (p.vertical_law.force_n(d), u_rail_z, second)
+                    }
+                }
             }
         };
+        let rates = (!quasi_static).then(|| {
+            let mut a_rate = head.material_rate(&self.rails.basis, q, qv, self.speed_m_per_s);
+            a_rate[1] = head.vertical_rate(&self.rails.basis, q, qv, self.speed_m_per_s);
+            a_rate
+        });
+        let first = self.profiled_patch(w, &p, vertical, rates, vehicle_rates, u_wheel);
+        let (mut on_wheel, mut on_rail) = (first.on_wheel, first.on_rail);
+        let mut at_contact = first.at_contact;
+        let mut wear_number_n = first.wear_number_n;
+        let second = second.map(|p2| {
+            let patch = self.profiled_patch(w, &p2, second_vertical, rates, vehicle_rates, u_wheel);
+            for m in 0..6 {
+                on_wheel[m] += patch.on_wheel[m];
+                at_contact[m] += patch.at_contact[m];
+            }
+            for m in 0..5 {
+                on_rail[m] += patch.on_rail[m];
+            }
+            wear_number_n += patch.wear_number_n;
+            SecondPatch {
+                normal_force_n: patch.normal_n,
+                rail_lateral_m: p2.rail_lateral_m,
+                wheel_lateral_m: p2.wheel_lateral_m,
+                contact_angle_rad: p2.contact_angle_rad,
+                rolling_radius_m: p2.rolling_radius_m,
+                creepages: patch.creepages,
+                forces: patch.forces,
+            }
+        });
+        let state = ContactState {
+            position_m: 0.0,
+            normal_force_n: first.normal_n,
+            forces: first.forces,
+            creepages: first.creepages,
+            rail_displacement_m: u_rail_z,
+            wheel_displacement_m: u_wheel[2],
+            geometry: Some(GeometryState {
+                lateral_m: lateral,
+                rail_lateral_m: p.rail_lateral_m,
+                wheel_lateral_m: p.wheel_lateral_m,
+                contact_angle_rad: p.contact_angle_rad,
+                rolling_radius_m: p.rolling_radius_m,
+                lateral_force_n: at_contact[1],
+                vertical_force_n: at_contact[2],
+                semi_axes_m: first.semi_axes_m,
+                coefficients: p.kalker,
+                wear_number_n,
+                second,
+            }),
+        };
+        (on_wheel, on_rail, state)
+    }
+
+    /// A wheel's vertical law on the profiles (`WheelLaw`): the first patch's `p`, and the
+    /// second's with the gap g between their vertical approaches.
+    pub(super) fn wheel_law(
+        &self,
+        p: &ContactPoint,
+        second: Option<(&ContactPoint, f64)>,
+    ) -> WheelLaw {
+        WheelLaw {
+            first: p.vertical_law,
+            second: second.map(|(p2, gap)| (p2.vertical_law, gap)),
+        }
+    }
+
+    /// One patch of wheel w at the contact `p` carrying the vertical force `vertical`: its
+    /// normal force along its normal, its creepages (its own rolling radius and angle; the
+    /// rail head's material rates `rates`, None in the quasi-static problem) and FASTSIM's
+    /// forces on its own ellipse; the force on the wheel at its reference point and on the
+    /// rail at the head, both from the force at the contact point.
+    fn profiled_patch(
+        &self,
+        w: usize,
+        p: &ContactPoint,
+        vertical: f64,
+        rates: Option<Axis>,
+        vehicle_rates: &[f64],
+        u_wheel: &Point6,
+    ) -> ProfiledPatch {
+        let z_head = self.rails.head_above_axis_m;
+        let speed = self.speed_m_per_s;
         // the normal force along the contact normal carries the vertical force Q = N cos delta
         let normal = vertical / p.cos;
         let (dy_rail, dy_wheel, dz) = (p.rail_lateral_m, p.wheel_lateral_m, p.height_m);
@@ -849,11 +981,7 @@ impl System {
         let mut tangential = TangentialForces::default();
         let mut creep = [0.0; 3];
         if let (Some(fastsim), true) = (&self.contact.tangential, normal > 0.0) {
-            let mut a_rate: Axis = [0.0; 5];
-            if !quasi_static {
-                a_rate = head.material_rate(&self.rails.basis, q, qv, speed);
-                a_rate[1] = head.vertical_rate(&self.rails.basis, q, qv, speed);
-            }
+            let a_rate = rates.unwrap_or([0.0; 5]);
             let rail = ContactPoint::offset_motion(&section_point(&a_rate, z_head), dy_rail, dz);
             let u_rate = self.vehicle.wheel_motion(w, vehicle_rates);
             let mut wheel = ContactPoint::offset_motion(&u_rate, dy_wheel, dz);
@@ -882,29 +1010,18 @@ impl System {
         let on_wheel = ContactPoint::offset_force(&at_contact, dy_wheel, dz);
         let minus: Point6 = std::array::from_fn(|m| -at_contact[m]);
         let on_rail = axis_force(&ContactPoint::offset_force(&minus, dy_rail, dz), z_head);
-        let state = ContactState {
-            position_m: 0.0,
-            normal_force_n: normal,
-            forces: tangential,
+        ProfiledPatch {
+            normal_n: normal,
+            semi_axes_m: semi_axes,
             creepages: creep,
-            rail_displacement_m: u_rail_z,
-            wheel_displacement_m: u_wheel[2],
-            geometry: Some(GeometryState {
-                lateral_m: lateral,
-                rail_lateral_m: dy_rail,
-                wheel_lateral_m: dy_wheel,
-                contact_angle_rad: p.contact_angle_rad,
-                rolling_radius_m: p.rolling_radius_m,
-                lateral_force_n: at_contact[1],
-                vertical_force_n: at_contact[2],
-                semi_axes_m: semi_axes,
-                coefficients: p.kalker,
-                wear_number_n: -(tangential.longitudinal_n * creep[0]
-                    + tangential.lateral_n * creep[1]
-                    + tangential.spin_moment_n_m * creep[2]),
-            }),
-        };
-        (on_wheel, on_rail, state)
+            forces: tangential,
+            at_contact,
+            on_wheel,
+            on_rail,
+            wear_number_n: -(tangential.longitudinal_n * creep[0]
+                + tangential.lateral_n * creep[1]
+                + tangential.spin_moment_n_m * creep[2]),
+        }
     }
 
     /// The wheels whose lateral position relative to the rail left their contact geometry's

@@ -17,7 +17,8 @@
 
 use super::workspace::{RailHead, TableHead};
 use super::System;
-use crate::contact::hertz::HertzLaw;
+use crate::contact::geometry::WheelLaw;
+use crate::contact::hertz::{ForceLaw, HertzLaw};
 use crate::track::coupling::PlanScratch;
 use crate::track::pad::{axis_force, section_point, Point6};
 use crate::track::residual::{solve_normal_forces, Residual};
@@ -47,7 +48,8 @@ pub struct ResidualScratch {
     /// Per wheel: (its normal force, its rail's total vertical displacement at the contact).
     pub(super) normal: Vec<(f64, f64)>,
     /// Per wheel: its vertical Hertz law (the contact's own with the profiles' geometry).
-    pub(super) laws: Vec<HertzLaw>,
+    /// Both patches' in two-point contact, over the first's approach.
+    pub(super) laws: Vec<WheelLaw>,
     /// Evaluations whose contact Newton did not reach round-off in 50 iterations.
     pub(super) newton_failures: u64,
 }
@@ -55,7 +57,7 @@ pub struct ResidualScratch {
 impl ResidualScratch {
     pub(super) fn new(n_seats: usize, n_wheels: usize, hertz: HertzLaw) -> Self {
         ResidualScratch {
-            laws: vec![hertz; n_wheels],
+            laws: vec![WheelLaw::from(hertz); n_wheels],
             du: vec![[0.0; 6]; n_seats],
             du_rate: vec![[0.0; 6]; n_seats],
             seat_force: vec![[0.0; 6]; n_seats],
@@ -188,9 +190,16 @@ impl System {
                 // R's vertical compliance acts at the contact point's place along the rail, its
                 // vertical force taken at the rail's centre line (docs/wheel-rail-geometry.md)
                 let q = &d[rr];
-                let (_, p) = self.contact_point(w, head, q, &u_wheel);
-                state.laws[w] = p.vertical_law;
-                self.profiled_approach(w, head, t, q, &u_wheel, &p)
+                // in two-point contact R moves the rail under both patches alike: the wheel's
+                // law is both patches', the second's approach the first's minus their gap
+                let (lateral, p) = self.contact_point(w, head, q, &u_wheel);
+                let (u_rail_z, approach) = self.profiled_approach(w, head, t, q, &u_wheel, &p);
+                let second = self.contact.geometry[w].second_at(lateral).map(|p2| {
+                    let (_, approach2) = self.profiled_approach(w, head, t, q, &u_wheel, &p2);
+                    (p2, approach - approach2)
+                });
+                state.laws[w] = self.wheel_law(&p, second.as_ref().map(|(p2, g)| (p2, *g)));
+                (u_rail_z, approach)
             };
             if !placed {
                 let near = &mut state.near[w];

@@ -25,6 +25,8 @@ use faer::{Accum, Mat, MatMut, Par};
 use super::tangent_residual::ResidualWeights;
 use super::workspace::{RailHead, TableHead};
 use super::System;
+use crate::contact::geometry::WheelLaw;
+use crate::contact::hertz::ForceLaw;
 use crate::track::coupling::section_matrix;
 use crate::track::modal::{Axis, N_AXIS};
 use crate::track::pad::Point6;
@@ -497,13 +499,15 @@ impl System {
             let u_wheel = self.vehicle.wheel_motion(w, &d[vr.clone()]);
             let mut penetration = (u_rail_z + self.rail_profiles[wheel.rail].at(x_unwrapped))
                 - (u_wheel[2] - self.wheel_profiles[w].at(0.0));
-            let mut hertz = &self.contact.hertz;
-            // with the profiles: the wheel's vertical law and lift where it stands (its lateral
+            let mut hertz = WheelLaw::from(self.contact.hertz);
+            // with the profiles: the wheel's vertical law (both patches' in two-point contact,
+            // the second's gap that of the lifts) and lift where it stands (its lateral
             // coupling is left to Newton's residual, which has it)
             let point = self.contact.geometry.get(w).map(|g| g.at(u_wheel[1]));
             if let Some(p) = &point {
                 penetration += p.lift_m;
-                hertz = &p.vertical_law;
+                let second = self.contact.geometry[w].second_at(u_wheel[1]);
+                hertz = self.wheel_law(p, second.as_ref().map(|p2| (p2, p.lift_m - p2.lift_m)));
             }
             let (normal, k) = (
                 hertz.force_n(penetration),

@@ -35,6 +35,7 @@ use faer::{Accum, Mat, Par};
 use super::statics::lu_is_singular;
 use super::tangent::{Local, Points};
 use super::System;
+use crate::contact::hertz::ForceLaw;
 use crate::track::pad::Point6;
 use crate::track::residual::Residual;
 

@@ -6,6 +6,8 @@
 //! Python computes everything here once (railcyc.model.residual.kernel_residual_spec); the
 //! kernel only applies it.
 
+use crate::contact::hertz::ForceLaw;
+#[cfg(test)]
 use crate::contact::hertz::HertzLaw;
 use crate::error::{KernelError, KernelResult};
 use crate::track::pad::Point6;
@@ -386,8 +388,8 @@ impl Residual {
 /// `h(delta) = delta + C f(delta) - delta1` from `delta = delta1`. For one wheel h is convex
 /// and increasing where delta > 0, so the iterates fall monotonically onto the root. Writes
 /// the penetrations into `delta` and returns whether it converged to round-off.
-pub fn solve_normal_forces(
-    laws: &[HertzLaw],
+pub fn solve_normal_forces<L: ForceLaw>(
+    laws: &[L],
     delta1: &[f64],
     compliance: &[f64],
     delta: &mut [f64],
