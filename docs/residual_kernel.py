@@ -431,10 +431,61 @@ def render_blocks(output: dict) -> dict:
             f"| corrugation growth, {wavelength:.1f} mm [dB per 10^6 passages] | {v:.1f} | "
             f"{r[0]:.1f} | {r[1]:.1f} | {rel} |"
         )
-    blocks = {"bars": "\n".join(rows)}
+    blocks = {"bars": "\n".join(rows), "bars_findings": _bars_findings(std, refs)}
     for name, table in output.get("kernel", {}).items():
         blocks.update(RENDERERS[name](table))
     return blocks
+
+
+def _bars_findings(std: dict, refs: list) -> str:
+    """The bar table's findings: each bar's largest distance from either reference, and the
+    references' own distance from each other."""
+
+    def impact(name, pick=lambda v: v):
+        ours = pick(std[name])
+        theirs = [pick(ref[name]) for ref in refs]
+        worst = max(abs(v - r[i]) for r in theirs for i, v in enumerate(ours))
+        apart = max(abs(a - b) for a, b in zip(*theirs))
+        return 100 * worst, 100 * apart
+
+    def relative(values, references):
+        return 100 * max(abs(v / r - 1) for ref in references for v, r in zip(values, ref))
+
+    one, one_apart = impact("impact_1_rail")
+    two, two_apart = impact("impact_2_rails")
+    yawed = "impact_2_rails_yawed"
+    normal, _ = impact(yawed, lambda v: v["normal_force_n"])
+    lateral, _ = impact(yawed, lambda v: v["lateral_force_n"])
+    harm = [ref["sleeper_passing"]["harmonics_n"] for ref in refs]
+    span = [[ref["sleeper_passing"]["range_n"]] for ref in refs]
+    harmonics = relative(std["sleeper_passing"]["harmonics_n"], harm)
+    range_ = relative([std["sleeper_passing"]["range_n"]], span)
+    apart_harm = max(relative(harm[0], harm[1:]), relative(span[0], span[1:]))
+    creep = max(
+        relative(
+            [std["yawed"]["lateral_force_n"]], [[r["yawed"]["lateral_force_n"]] for r in refs]
+        ),
+        relative(
+            [std["driven"]["longitudinal_force_n"]],
+            [[r["driven"]["longitudinal_force_n"]] for r in refs],
+        ),
+    )
+    growth = [g["corrugation_growth"]["growth_db_per_1e6"] for g in [std] + refs]
+    peak = [100 * (growth[0][0] / g[0] - 1) for g in growth[1:]]
+    spread = [100 * abs(growth[1][i] / growth[2][i] - 1) for i in range(len(growth[0]))]
+    wavelength = std["corrugation_growth"]["wavelength_mm"][0]
+    return (
+        f"Every bar holds: the impacts within {max(one, two):.3f} % of the load (bar: 0.3 %), "
+        f"the yawed impact's normal force within {normal:.2f} % and its lateral creep force, "
+        f"which does not act through R, within {lateral:.2f} % (bar 1 %), the harmonics within "
+        f"{harmonics:.1f} % (bar: 15 % + 10 N), the range within {range_:.1f} % (bar: 10 %), "
+        f"the mean creep forces within {creep:.2f} % (bar: 1 %), and the corrugation growth at "
+        f"the peak band ({wavelength:.1f} mm) {peak[0]:+.1f} % and {peak[1]:+.1f} % off the "
+        "two references (bar: 5 %). The two references agree with each other to "
+        f"{max(one_apart, two_apart):.2f} % of the load on the impacts, {apart_harm:.1f} % on "
+        f"the harmonics and the range, and {spread[0]:.1f} % on the growth at the peak band "
+        f"({', '.join(f'{x:.1f}' for x in spread[1:])} % at the shorter two)."
+    )
 
 
 def bars_table() -> None:
