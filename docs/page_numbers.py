@@ -241,6 +241,18 @@ SOURCES = (
         pages=("docs/corrugation.md",),
     ),
     Source(
+        name="profile_yaw_study",
+        script="docs/profile_yaw_study.py",
+        kind="fast",
+        inputs=(),
+        figures=("profile_yaw_lateral_force.png",),
+        rel_tol=1e-6,
+        abs_tol=1e-6,
+        why="two 0.01 s runs from a static Newton start at a fixed step (about 40 s of CPU): "
+        "another machine's round-off moves them far less; the page prints 0.1 kN and 0.01 mm",
+        pages=("docs/wheel-rail-geometry.md",),
+    ),
+    Source(
         name="standard_convergence",
         script="docs/standard_convergence.py",
         kind="slow",
