@@ -115,10 +115,12 @@ SOURCES = (
         name="classical_values",
         script="docs/classical_values.py",
         kind="fast",
-        inputs=(),
-        rel_tol=1e-9,
-        why="closed forms of the preset's values and roots to machine precision",
-        pages=("docs/classical-checks.md",),
+        inputs=("tests/test_classical.py",),
+        rel_tol=1e-6,
+        why="closed forms and static solves to machine precision; the page prints 3 to 7 "
+        "significant digits of the time-domain runs' ratios and kN to 0.1, which another "
+        "machine's round-off (1e-12 or so of a stable, linear-ish run) does not reach",
+        pages=("docs/classical-checks.md", "docs/validation.md"),
     ),
     Source(
         name="receptance",

@@ -50,12 +50,14 @@ def slender_half_track(bay_m, **run):
     )
 
 
-def deflection_per_100kn(bay_m, x_m):
+def deflection_per_100kn(bay_m, x_m, modes=300):
     """Rail deflection under a wheel from two light loads (20 and 40 kN): the increment removes
     the weights' sag and keeps every sleeper pressed on its ballast."""
     values = []
     for axle in (4e4, 8e4):
-        case = slender_half_track(bay_m, axle_load_n=axle, speed_m_per_s=0.0, start_position_m=x_m)
+        case = slender_half_track(
+            bay_m, axle_load_n=axle, speed_m_per_s=0.0, start_position_m=x_m, modes=modes
+        )
         sim = Simulation(case, check_stability=False)
         values.append(sim.static_contact.rail_displacement_at_contact_m[0])
     return (values[1] - values[0]) * 1e5 / 2e4
@@ -78,19 +80,20 @@ def test_static_deflection_tends_to_the_winkler_beam_as_the_bay_shrinks():
     assert errors[2] < 3e-4
 
 
-@pytest.mark.parametrize("speed_fraction", [0.2, 0.3])
-def test_moving_load_deflection_follows_the_critical_speed_law(speed_fraction):
-    # docs/classical-checks.md item 2:
-    # w0(v) = w0 / sqrt(1 - (v / v_cr)^2), v_cr = (4 k EI / m^2)^(1/4)
-    v_cr = (4.0 * K_FOUNDATION * EI / M_RAIL**2) ** 0.25
-    assert v_cr == pytest.approx(843.3, rel=1e-3)
-    v = speed_fraction * v_cr
-    # a massless foundation (1 kg sleepers), a light wheel so that the contact force stays the
-    # wheel load, no foundation damping, and 5 % rail damping so the start-up ringing decays
+def critical_speed_m_per_s():
+    """docs/classical-checks.md item 2: v_cr = (4 k EI / m^2)^(1/4)."""
+    return (4.0 * K_FOUNDATION * EI / M_RAIL**2) ** 0.25
+
+
+def moving_load_deflection(speed_fraction):
+    """The rail's deflection under a constant moving load over its static value, over the third
+    lap: (mean, peak-to-peak).  A massless foundation (2 kg sleepers), a light wheel so that the
+    contact force stays the wheel load, no foundation damping, and 5 % rail damping so the
+    start-up ringing decays."""
     case = slender_half_track(
         0.3,
         axle_load_n=8e4,
-        speed_m_per_s=v,
+        speed_m_per_s=speed_fraction * critical_speed_m_per_s(),
         modes=100,
         rail_damping=0.05,
         sleeper_mass_kg=2.0,
@@ -99,23 +102,36 @@ def test_moving_load_deflection_follows_the_critical_speed_law(speed_fraction):
     )
     sim = Simulation(case)
     w_static = sim.static_contact.rail_displacement_at_contact_m[0]
-    lap = 36.0 / v
+    lap = 36.0 / case["run"]["speed_m_per_s"]
     sim.run(2 * lap)
     w = sim.run(lap)["rail_displacement_at_contact_m"][:, 0]
+    return float(w.mean() / w_static), float(np.ptp(w) / abs(w_static))
+
+
+@pytest.mark.parametrize("speed_fraction", [0.2, 0.3])
+def test_moving_load_deflection_follows_the_critical_speed_law(speed_fraction):
+    # docs/classical-checks.md item 2: w0(v) = w0 / sqrt(1 - (v / v_cr)^2)
+    assert critical_speed_m_per_s() == pytest.approx(843.3, rel=1e-3)
+    mean, spread = moving_load_deflection(speed_fraction)
     expected = 1.0 / math.sqrt(1.0 - speed_fraction**2)
     # 1 %: the weights' sag (~2 % of w, not amplified) and the 0.3 m discreteness both stay
     # below it; the dynamic amplification itself is 2.1 % and 4.8 %
-    assert w.mean() / w_static == pytest.approx(expected, rel=0.01)
+    assert mean == pytest.approx(expected, rel=0.01)
     # a stationary basin: what varies is the sleeper passage (0.3 m bays) and the last ringing
-    assert np.ptp(w) < 0.02 * abs(w_static)
+    assert spread < 0.02
 
 
-def test_pinned_pinned_corrugation_response_peaks_near_its_speed():
-    # docs/classical-checks.md item 3: a corrugation of wavelength V / f_pp excites most near
-    # that speed
-    wavelength = 40.0 / 1069.0
+PINNED_PINNED_SPEEDS = (32.0, 40.0, 48.0)
+#: the wavelength V / f_pp at 40 m/s, f_pp = 1069 Hz (docs/classical-checks.md item 3)
+PINNED_PINNED_WAVELENGTH_M = 40.0 / 1069.0
+
+
+def pinned_pinned_peaks():
+    """docs/classical-checks.md item 3: the peak-to-peak contact force [N] over the second lap
+    at each of PINNED_PINNED_SPEEDS, on a corrugation of wavelength 40 m/s / f_pp (half-track,
+    20 bays)."""
     peaks = {}
-    for v in (32.0, 40.0, 48.0):
+    for v in PINNED_PINNED_SPEEDS:
         case = resolve_case(
             {
                 "preset": "paper",
@@ -124,7 +140,11 @@ def test_pinned_pinned_corrugation_response_peaks_near_its_speed():
                 "run": {"speed_m_per_s": v, "record_every": 2},
                 "excitation": {
                     "rail": [
-                        {"kind": "harmonic", "wavelength_m": wavelength, "amplitude_m": 1.66e-6}
+                        {
+                            "kind": "harmonic",
+                            "wavelength_m": PINNED_PINNED_WAVELENGTH_M,
+                            "amplitude_m": 1.66e-6,
+                        }
                     ]
                 },
             }
@@ -134,5 +154,12 @@ def test_pinned_pinned_corrugation_response_peaks_near_its_speed():
             sim = Simulation(case)
         lap = 12.0 / v
         sim.run(lap)
-        peaks[v] = np.ptp(sim.run(lap)["normal_force_n"][:, 0])
+        peaks[v] = float(np.ptp(sim.run(lap)["normal_force_n"][:, 0]))
+    return peaks
+
+
+def test_pinned_pinned_corrugation_response_peaks_near_its_speed():
+    # docs/classical-checks.md item 3: a corrugation of wavelength V / f_pp excites most near
+    # that speed
+    peaks = pinned_pinned_peaks()
     assert peaks[40.0] > 1.05 * max(peaks[32.0], peaks[48.0])
