@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+import railcyc
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 YAW_RAD = 0.005
@@ -34,7 +36,9 @@ def _run(case: str, work: Path) -> dict:
     path = work / "case.toml"
     path.write_text(CASES[case].format(yaw=YAW_RAD) + OUTPUT)
     out = work / case
-    env = dict(os.environ, PYTHONPATH=str(ROOT / "python"))
+    # the railcyc this script imported (the source tree's or an installed one), found from any
+    # working directory
+    env = dict(os.environ, PYTHONPATH=str(Path(railcyc.__file__).resolve().parent.parent))
     command = [sys.executable, "-m", "railcyc", "run", str(path), "--out", str(out)]
     command += ["--duration", str(DURATION_S), "--no-plot"]
     subprocess.run(command, check=True, env=env, cwd=work, stdout=subprocess.DEVNULL)
