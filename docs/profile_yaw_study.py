@@ -18,7 +18,6 @@ import numpy as np
 import railcyc
 
 HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
 YAW_RAD = 0.005
 #: Long enough for the static start's steady state: the means of the run's two halves are
 #: compared in the output (`drift`), and the page quotes the second half's.
